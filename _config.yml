@@ -1,0 +1,44 @@
+# Jupyter Book 1 configuration
+title: "Electrohydraulic actuator as a linear periodic system"
+author: "The ehlib authors"
+copyright: "2026"
+logo: ""
+only_build_toc_files: true
+exclude_patterns: [".venv/*", "_build/*", "**.ipynb_checkpoints", "README.md", "tests/*", "benchmarks/*"]
+
+execute:
+  # The committed notebooks carry their outputs (`make book` re-executes them; nbval checks
+  # that they are current); the book build only renders them.
+  execute_notebooks: "off"
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - dollarmath
+    - colon_fence
+    - deflist
+    - html_image
+
+bibtex_bibfiles:
+  - book/references.bib
+
+html:
+  use_download_button: true
+  use_repository_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: ""
+  binderhub_url: ""
+  thebe: false
+
+sphinx:
+  config:
+    numfig: true
+    numfig_secnum_depth: 0
+    math_numfig: true
+    math_eqref_format: "({number})"
+    bibtex_reference_style: author_year
+    bibtex_default_style: plain
+    nb_merge_streams: true
+    suppress_warnings: ["mystnb.unknown_mime_type"]
