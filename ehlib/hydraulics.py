@@ -22,15 +22,18 @@ supply pressure ``p_s``. Equations (Merritt, Hydraulic Control Systems, ch. 2, 5
     di/dt  = (u - i_n) / tau_c                                       coil
     theta'' = w_p^2 (i_n - x_s - theta) - 2 z_p w_p theta'            pilot with feedback wire
     x_s'   = w_s * theta                                             spool (first-order loop)
-    Q_A    = K_v [ a(u0 + x_s) r(p_s - p_A) - a(u0 - x_s) r(p_A - p_T) ]   orifice law, 4 lands
-    Q_B    = K_v [ a(u0 - x_s) r(p_s - p_B) - a(u0 + x_s) r(p_B - p_T) ]
-    p_A'   = beta / (V_0 + A x) (Q_A - A v - C_i (p_A - p_B))
-    p_B'   = beta / (V_0 - A x) (Q_B + A v + C_i (p_A - p_B))
+    Q_A    = K_v [ a(x_s) r(p_s - p_A) - a(-x_s) r(p_A - p_T) ]        orifice law, 4 lands
+    Q_B    = K_v [ a(-x_s) r(p_s - p_B) - a(x_s) r(p_B - p_T) ]
+    p_A'   = beta / (V_0 + A x) (Q_A - A v - C_i (p_A - p_B))     (held at p_cav when falling
+    p_B'   = beta / (V_0 - A x) (Q_B + A v + C_i (p_A - p_B))      below it: cavitation)
     M v'   = A (p_A - p_B) - b v - F_c tanh(v / v_c)
     x'     = v
 
-with ``a(z) = max(z, 0)`` the open area of a metering land and ``r(dp) = dp (dp^2 + delta^2)^(-1/4)``
-the square-root law smoothed below ``delta`` (``r -> sign(dp) sqrt(|dp|)`` for ``|dp| >> delta``).
+with ``a(z) = (z + sqrt(z^2 + u0^2)) / 2`` the open area of a metering land (a critically lapped
+land, ``a -> max(z, 0)`` for ``|z| >> u0``, rounded over the null leakage width ``u0``: at null each
+land gives half the flow gain, so the valve's gain at null equals its gain off null) and
+``r(dp) = dp (dp^2 + delta^2)^(-1/4)`` the square-root law smoothed below ``delta``
+(``r -> sign(dp) sqrt(|dp|)`` for ``|dp| >> delta``).
 """
 from __future__ import annotations
 
@@ -45,8 +48,8 @@ STATE_NAMES = ("i_n", "theta", "dtheta", "x_s", "p_A", "p_B", "v", "x")
 
 # Layout of the packed parameter vector (index constants are read by compiled code).
 (P_TAU_C, P_WP, P_ZP, P_WS, P_XS_MAX, P_KV, P_U0, P_DELTA, P_PT, P_A, P_V0, P_BETA, P_CI, P_M,
- P_B, P_FC, P_VC, P_KX, P_KAMP, P_KP, P_USAT) = range(21)
-N_PARAMS = 21
+ P_B, P_FC, P_VC, P_KX, P_KAMP, P_KP, P_USAT, P_CAV) = range(22)
+N_PARAMS = 22
 
 
 def pack(params):
@@ -74,6 +77,7 @@ def pack(params):
     p[P_KAMP] = params["amplifier_gain"]
     p[P_KP] = params["proportional_gain"]
     p[P_USAT] = params["amplifier_saturation"]
+    p[P_CAV] = params["cavitation_pressure"]
     return p
 
 
@@ -88,6 +92,18 @@ def smooth_sqrt_slope(dp, delta):
     """dr/d(dp) = (dp^2/2 + delta^2) (dp^2 + delta^2)^(-5/4)."""
     q = dp * dp + delta * delta
     return (0.5 * dp * dp + delta * delta) * q ** -1.25
+
+
+@jit
+def land_opening(z, width):
+    """Open area of a metering land, a(z) = (z + sqrt(z^2 + width^2)) / 2 (spool units)."""
+    return 0.5 * (z + math.sqrt(z * z + width * width))
+
+
+@jit
+def land_opening_slope(z, width):
+    """da/dz = (1 + z / sqrt(z^2 + width^2)) / 2."""
+    return 0.5 * (1.0 + z / math.sqrt(z * z + width * width))
 
 
 @jit
@@ -114,14 +130,19 @@ def derivatives(s, v3m, p_s, p, ds):
     p_a = s[4]
     p_b = s[5]
     pt = p[P_PT]
-    open_pos = max(u0 + xs, 0.0)
-    open_neg = max(u0 - xs, 0.0)
+    open_pos = land_opening(xs, u0)
+    open_neg = land_opening(-xs, u0)
     q_a = p[P_KV] * (open_pos * smooth_sqrt(p_s - p_a, delta) - open_neg * smooth_sqrt(p_a - pt, delta))
     q_b = p[P_KV] * (open_neg * smooth_sqrt(p_s - p_b, delta) - open_pos * smooth_sqrt(p_b - pt, delta))
     area = p[P_A]
     q_leak = p[P_CI] * (p_a - p_b)
     ds[4] = p[P_BETA] / (p[P_V0] + area * x) * (q_a - area * v - q_leak)
     ds[5] = p[P_BETA] / (p[P_V0] - area * x) * (q_b + area * v + q_leak)
+    # cavitation: a chamber at the vapour / air-release pressure cannot fall further
+    if p_a <= p[P_CAV] and ds[4] < 0.0:
+        ds[4] = 0.0
+    if p_b <= p[P_CAV] and ds[5] < 0.0:
+        ds[5] = 0.0
     force = area * (p_a - p_b) - p[P_B] * v - p[P_FC] * math.tanh(v / p[P_VC])
     ds[6] = force / p[P_M]
     ds[7] = v
@@ -131,8 +152,8 @@ def jacobian(s, v3m, p_s, p):
     """Analytic Jacobians (A, b_v3m, b_ps) of :func:`derivatives` at (s, v3m, p_s).
 
     A is d(ds)/ds (8x8), b_v3m and b_ps the derivatives with respect to the two inputs. At a
-    kink of the model (amplifier or spool limit, a land just closing) the one-sided derivative of
-    the branch that :func:`derivatives` evaluates is returned.
+    kink of the model (amplifier or spool limit) the one-sided derivative of the branch that
+    :func:`derivatives` evaluates is returned.
     """
     jac = np.zeros((N_STATES, N_STATES))
     b_in = np.zeros(N_STATES)
@@ -155,10 +176,10 @@ def jacobian(s, v3m, p_s, p):
     if not ((xs >= p[P_XS_MAX] and dxs > 0.0) or (xs <= -p[P_XS_MAX] and dxs < 0.0)):
         jac[3, 1] = p[P_WS]
     u0, delta, pt, kv, area = p[P_U0], p[P_DELTA], p[P_PT], p[P_KV], p[P_A]
-    open_pos = max(u0 + xs, 0.0)
-    open_neg = max(u0 - xs, 0.0)
-    d_pos = 1.0 if u0 + xs > 0.0 else 0.0   # d open_pos / d xs
-    d_neg = -1.0 if u0 - xs > 0.0 else 0.0  # d open_neg / d xs
+    open_pos = land_opening(xs, u0)
+    open_neg = land_opening(-xs, u0)
+    d_pos = land_opening_slope(xs, u0)      # d open_pos / d xs
+    d_neg = -land_opening_slope(-xs, u0)    # d open_neg / d xs
     r_sa, r_at = smooth_sqrt(p_s - p_a, delta), smooth_sqrt(p_a - pt, delta)
     r_sb, r_bt = smooth_sqrt(p_s - p_b, delta), smooth_sqrt(p_b - pt, delta)
     g_sa, g_at = smooth_sqrt_slope(p_s - p_a, delta), smooth_sqrt_slope(p_a - pt, delta)
@@ -190,6 +211,12 @@ def jacobian(s, v3m, p_s, p):
     jac[5, 6] = kb * area
     jac[5, 7] = p[P_BETA] * area / (vb * vb) * net_b
     b_ps[5] = kb * dqb_dps
+    if p_a <= p[P_CAV] and net_a < 0.0:
+        jac[4, :] = 0.0
+        b_ps[4] = 0.0
+    if p_b <= p[P_CAV] and net_b < 0.0:
+        jac[5, :] = 0.0
+        b_ps[5] = 0.0
     mass = p[P_M]
     sech2 = 1.0 - math.tanh(v / p[P_VC]) ** 2
     jac[6, 4] = area / mass
@@ -219,6 +246,10 @@ def rk4_step(s, v3m, p_s, p, h, k1, k2, k3, k4, tmp):
         s[3] = lim
     elif s[3] < -lim:
         s[3] = -lim
+    if s[4] < p[P_CAV]:
+        s[4] = p[P_CAV]
+    if s[5] < p[P_CAV]:
+        s[5] = p[P_CAV]
 
 
 def rest_state(p_s, p):

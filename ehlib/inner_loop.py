@@ -24,6 +24,7 @@ from .params import load_rig_parameters
 #: W1 = (s/M1 + wb) / (s + wb*A1) on S (near-integral action, S bandwidth wb, peak M1),
 #: W2 = k_lo (s/wu + 1) / (s k_lo/(wu k_hi) + 1) on K S (control effort, rising from k_lo to k_hi),
 #: W3 = (s + wt/M3) / (eps*s + wt) on T (roll-off above wt for the unmodelled valve dynamics).
+#: ``wb`` is replaced by 2 pi times the rig parameter ``inner_loop_bandwidth`` (data file).
 HINF_WEIGHTS = {"wb": 2 * np.pi * 20.0, "M1": 1.5, "A1": 1e-4,
                 "k_lo": 0.01, "k_hi": 2.0, "wu": 2 * np.pi * 50.0,
                 "wt": 2 * np.pi * 120.0, "M3": 1.5, "eps": 0.1}
@@ -78,7 +79,9 @@ def _design(param_items, weight_items):
     k_n, _, gamma, _ = control.hinfsyn(aug, 1, 1)
     # controller from e (m) to v3m (V): K = K_n * scale
     k_c = control.ss(k_n.A, k_n.B * scale, k_n.C, k_n.D * scale)
-    k_d = control.c2d(k_c, params["sample_time"], method="tustin")
+    # zero-order-hold equivalent: the central H-infinity controller has a pole far beyond the
+    # Nyquist frequency, which Tustin would map onto z = -1 (a marginal mode); ZOH maps it to ~0
+    k_d = control.c2d(k_c, params["sample_time"], method="zoh")
     return k_d, float(gamma)
 
 
@@ -88,10 +91,11 @@ def hinf_controller(params=None, weights=None):
     Mixed-sensitivity H-infinity (``control.augw`` + ``control.hinfsyn``) on the normalised
     linearisation of eq. (1) with the weights :data:`HINF_WEIGHTS`. The minimal design model has 7
     states and each weight one, so the controller has 7 + 3 = 10 states, as the paper's [4].
-    Discretised by Tustin at the 2 kHz sample rate.
+    Discretised as a zero-order-hold equivalent at the 2 kHz sample rate.
     """
     params = load_rig_parameters() if params is None else params
-    weights = HINF_WEIGHTS if weights is None else weights
+    if weights is None:
+        weights = dict(HINF_WEIGHTS, wb=2 * np.pi * params["inner_loop_bandwidth"])
     return _design(tuple(sorted(params.items())), tuple(sorted(weights.items())))
 
 
@@ -100,10 +104,13 @@ def inner_plant(params=None, weights=None):
 
     Zero-order-hold discretisation of P_o'(s) (8 states) in negative feedback with the discrete
     H-infinity controller (10 states): an 18-state ``control.StateSpace`` with dt = sample time.
+    As for the design, P_o'(s) is linearised without the Coulomb term: the slope of the smoothed
+    friction law at v = 0 is a damper that a moving piston never sees.
     """
     params = load_rig_parameters() if params is None else params
     k_d, _ = hinf_controller(params, weights)
-    g_d = control.c2d(linearize(params), params["sample_time"], method="zoh")
+    g_d = control.c2d(linearize(dict(params, coulomb_friction=0.0)), params["sample_time"],
+                      method="zoh")
     return control.feedback(g_d * k_d, 1)
 
 

@@ -83,7 +83,7 @@ def _check_input(in_xam, limit):
     peak = float(np.max(np.abs(arr)))
     if peak > limit:
         raise ValueError(f"in_xam: |in_xam| reaches {peak * 1e3:.2f} mm, beyond the accepted "
-                         f"{limit * 1e3:.1f} mm (piston end stops); inputs are in metres")
+                         f"{limit * 1e3:.1f} mm; inputs are in metres")
     return np.ascontiguousarray(arr)
 
 
@@ -104,8 +104,8 @@ class Rig:
     the same length as ``in_xam`` (m, sampled at 2 kHz). ``advance`` continues from where the last
     call stopped (for controllers that run online block by block); ``reset`` returns to rest.
 
-    Parameters: ``seed`` (int or ``numpy.random.Generator``) for the encoder noise and the supply
-    pressure variation; ``params`` a parameter dict (default: ``data/rig_parameters.csv``);
+    Parameters: ``seed`` (int, ``numpy.random.SeedSequence`` or ``Generator``) for the encoder noise
+    and the supply pressure variation, drawn as the rig runs (``reset`` does not restart them); ``params`` a parameter dict (default: ``data/rig_parameters.csv``);
     ``substeps`` overrides the RK4 substeps per sample.
     """
 
@@ -120,7 +120,10 @@ class Rig:
         self._k = (np.ascontiguousarray(k_d.A, dtype=float),
                    np.ascontiguousarray(k_d.B[:, 0], dtype=float),
                    np.ascontiguousarray(k_d.C[0, :], dtype=float), float(k_d.D[0, 0]))
-        self._seed = seed
+        self._rng = np.random.default_rng(seed)
+        self._drift = self._params["pressure_drift_rms"] * self._rng.standard_normal()
+        self._ripple_phase = self._rng.uniform(0, 2 * math.pi)
+        self._k_total = 0
         self.reset()
 
     @property
@@ -134,14 +137,9 @@ class Rig:
         return self._params["input_limit"]
 
     def reset(self):
-        """Return to rest at x = 0 and restart the noise from the seed."""
-        self._rng = np.random.default_rng(self._seed)
-        pr = self._params
-        self._state = hydraulics.rest_state(pr["supply_pressure"], self._p)
+        """Bring the rig back to rest at x = 0 (the noise and the pump go on, as on hardware)."""
+        self._state = hydraulics.rest_state(self._params["supply_pressure"], self._p)
         self._xi = np.zeros(self._k[0].shape[0])
-        self._drift = pr["pressure_drift_rms"] * self._rng.standard_normal()
-        self._ripple_phase = self._rng.uniform(0, 2 * math.pi)
-        self._k_total = 0
 
     def _supply(self, n):
         pr = self._params
@@ -173,6 +171,9 @@ class Rig:
         self._k_total += n
         if not np.all(np.isfinite(self._state)):
             raise RuntimeError("rig: the simulation diverged (state not finite)")
+        if np.max(np.abs(x_out)) >= pr["half_stroke"]:
+            raise RuntimeError(f"rig: the piston reached its end stop (|x| >= "
+                               f"{pr['half_stroke'] * 1e3:.0f} mm); the run is not valid")
         return x_out, record
 
     def advance(self, in_xam):

@@ -1,0 +1,325 @@
+"""Identification: excitation signals, LTI ARX (eqs. 11-12), periodic ARX (eqs. 13-14).
+
+Sign convention, stated once. A model is held as two coefficient arrays in powers of q^-1, as
+``scipy.signal.lfilter(B, A, u)`` uses them (with the delay applied to the input)::
+
+    A(q^-1) y(k) = B(q^-1) u(k - d),   A = [1, A_1, ..., A_na],  B = [B_0, ..., B_nb]
+    i.e.  y(k) + A_1 y(k-1) + ... + A_na y(k-na) = B_0 u(k-d) + ... + B_nb u(k-d-nb).
+
+The paper writes A_Delta = 1 - a_1 q^-1 - ... - a_n q^-n in eq. (8), so its ``a_i`` is our
+``-A[i]``, and its ``b_i`` is our ``B[i]`` (with n = na, m = nb). Its parameter vector of eq. (10)
+lists ``-a_i``; read with eq. (8), the one-step predictor is y(k) = sum_i a_i y(k-i) + sum_i b_i
+u(k-d-i), which is what we fit. For a periodic model every point j has its own (A_j, B_j), the
+model that predicts the output at the point j of the period from the samples before it.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import pandas as pd
+
+from ._jit import jit
+
+#: Condition number of the regressor above which a fit warns that the data do not excite it.
+ILL_CONDITIONED = 1e8
+
+
+class PoorExcitationWarning(UserWarning):
+    """The regressor is ill-conditioned: the data do not excite every parameter of the model."""
+
+
+def _rng(seed):
+    return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+
+
+def held_uniform(n, amplitude, hold=7, seed=None):
+    """Uniform random excitation in [-amplitude, amplitude], each value held ``hold`` samples.
+
+    Section 6 of the paper: maximum amplitude 300 (then 100) microns, held for seven sampling
+    intervals. ``seed`` is an int or a ``numpy.random.Generator``. Returns ``n`` samples.
+    """
+    if int(n) != n or n < 1:
+        raise ValueError(f"n: must be a positive integer, got {n}")
+    if int(hold) != hold or hold < 1:
+        raise ValueError(f"hold: must be a positive integer, got {hold}")
+    if not np.isfinite(amplitude) or amplitude < 0:
+        raise ValueError(f"amplitude: must be finite and >= 0, got {amplitude}")
+    n, hold = int(n), int(hold)
+    levels = _rng(seed).uniform(-amplitude, amplitude, size=-(-n // hold))
+    return np.repeat(levels, hold)[:n]
+
+
+def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0):
+    """Delay d of eq. (3) from data: the first lag whose FIR estimate is significant.
+
+    Fits a finite impulse response of ``n_taps`` taps by least squares and returns the first lag
+    whose coefficient exceeds ``significance`` standard errors (at most ``max_delay``).
+    """
+    u, y = _check_pair(u, y)
+    if y.size < 4 * n_taps:
+        raise ValueError(f"u, y: {y.size} samples are too few for a {n_taps}-tap estimate")
+    phi = np.column_stack([np.concatenate([np.zeros(i), u[:u.size - i]]) for i in range(n_taps)])
+    phi, target = phi[n_taps:], y[n_taps:]
+    h, *_ = np.linalg.lstsq(phi, target, rcond=None)
+    resid = target - phi @ h
+    sigma2 = resid @ resid / (target.size - n_taps)
+    se = np.sqrt(sigma2 * np.diag(np.linalg.inv(phi.T @ phi)))
+    for lag in range(min(max_delay, n_taps - 1) + 1):
+        if abs(h[lag]) > significance * se[lag]:
+            return lag
+    raise ValueError(f"u, y: no significant response within {max_delay} samples")
+
+
+def _check_pair(u, y):
+    u = np.asarray(u, dtype=float)
+    y = np.asarray(y, dtype=float)
+    for name, arr in (("u", u), ("y", y)):
+        if arr.ndim != 1:
+            raise ValueError(f"{name}: expected a 1-D array, got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name}: contains NaN or infinite values")
+    if u.shape != y.shape:
+        raise ValueError(f"u, y: lengths differ ({u.size} and {y.size})")
+    return u, y
+
+
+def _check_orders(na, nb, delay):
+    for name, val, low in (("na", na, 0), ("nb", nb, 0), ("delay", delay, 0)):
+        if int(val) != val or val < low:
+            raise ValueError(f"{name}: must be an integer >= {low}, got {val}")
+    return int(na), int(nb), int(delay)
+
+
+def regressors(u, y, na, nb, delay):
+    """Regressor matrix phi(k-1)^T of eq. (9) for every k, and the lag it needs.
+
+    Row k holds ``[-y(k-1) ... -y(k-na), u(k-d) ... u(k-d-nb)]`` so that y(k) = phi^T theta with
+    theta = [A_1 ... A_na, B_0 ... B_nb] (our sign convention; see the module docstring).
+    Samples before the start are taken as zero; the first ``lag`` rows use them.
+    """
+    n = y.size
+    lag = max(na, delay + nb)
+    phi = np.zeros((n, na + nb + 1))
+    for i in range(1, na + 1):
+        phi[i:, i - 1] = -y[:n - i]
+    for i in range(nb + 1):
+        shift = delay + i
+        if shift < n:
+            phi[shift:, na + i] = u[:n - shift]
+    return phi, lag
+
+
+@dataclass
+class ARXModel:
+    """A time-invariant ARX model A(q^-1) y(k) = B(q^-1) u(k - delay) (module docstring)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    delay: int
+    condition_number: float = float("nan")
+    prediction_error: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+
+    @property
+    def na(self):
+        return self.A.size - 1
+
+    @property
+    def nb(self):
+        return self.B.size - 1
+
+    def to_tf(self, dt):
+        """The model as a discrete ``control.TransferFunction`` in z with sample time ``dt``."""
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt: must be a positive sample time, got {dt}")
+        # q^-d B(q^-1) / A(q^-1): multiply through by z^(max order) to get polynomials in z
+        order = max(self.na, self.delay + self.nb)
+        num = np.zeros(order + 1)
+        num[self.delay:self.delay + self.nb + 1] = self.B
+        den = np.zeros(order + 1)
+        den[:self.na + 1] = self.A
+        return control.tf(num, den, dt)
+
+    def simulate(self, u):
+        """Output of the model for input ``u`` from zero initial conditions."""
+        u = np.asarray(u, dtype=float)
+        return predict_free_run(self.A[None, :], self.B[None, :], self.delay, u)
+
+    def predict(self, u, y):
+        """One-step-ahead prediction phi^T(k-1) theta of eq. (12) on data (u, y)."""
+        u, y = _check_pair(u, y)
+        phi, _ = regressors(u, y, self.na, self.nb, self.delay)
+        return phi @ np.concatenate([self.A[1:], self.B])
+
+
+def fit_arx(u, y, na, nb, delay):
+    """Direct least squares for a time-invariant ARX model, eqs. (11)-(12).
+
+    Fits ``y(k) + A_1 y(k-1) + ... + A_na y(k-na) = B_0 u(k-delay) + ... + B_nb u(k-delay-nb)``
+    on the samples k that have their full history (the first ``max(na, delay+nb)`` are skipped).
+    Solved by an orthogonal factorisation of the regressor (the same solution as the normal
+    equations of eq. 11, better conditioned). Returns an :class:`ARXModel` with the condition
+    number of the regressor and the one-step prediction error of eq. (12) on the fitted samples;
+    warns with :class:`PoorExcitationWarning` when the condition number exceeds
+    :data:`ILL_CONDITIONED`.
+    """
+    u, y = _check_pair(u, y)
+    na, nb, delay = _check_orders(na, nb, delay)
+    phi, lag = regressors(u, y, na, nb, delay)
+    n_par = na + nb + 1
+    if y.size - lag < n_par:
+        raise ValueError(f"u, y: {y.size} samples give {y.size - lag} equations for "
+                         f"{n_par} parameters (na={na}, nb={nb}, delay={delay})")
+    phi, target = phi[lag:], y[lag:]
+    cond = float(np.linalg.cond(phi))
+    if not np.isfinite(cond) or cond > ILL_CONDITIONED:
+        warnings.warn(f"fit_arx: regressor condition number {cond:.3g}: the data do not excite "
+                      f"the model of order na={na}, nb={nb}", PoorExcitationWarning, stacklevel=2)
+    theta, *_ = np.linalg.lstsq(phi, target, rcond=None)
+    return ARXModel(A=np.concatenate([[1.0], theta[:na]]), B=theta[na:].copy(), delay=delay,
+                    condition_number=cond, prediction_error=target - phi @ theta)
+
+
+@dataclass
+class PeriodicARXModel:
+    """One ARX model per point of the period: ``A`` (period, na+1), ``B`` (period, nb+1).
+
+    Row j is the model of eq. (8) at the point j: it predicts y at every sample k with
+    k mod period == j from the samples before k. Same sign convention as :class:`ARXModel`.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    delay: int
+    cycles_used: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    condition_numbers: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def period(self):
+        return self.A.shape[0]
+
+    @property
+    def na(self):
+        return self.A.shape[1] - 1
+
+    @property
+    def nb(self):
+        return self.B.shape[1] - 1
+
+    @classmethod
+    def from_lti(cls, model, period):
+        """The periodic model whose every point is the LTI ``model``."""
+        return cls(A=np.tile(model.A, (period, 1)), B=np.tile(model.B, (period, 1)),
+                   delay=model.delay)
+
+    def point(self, j):
+        """The LTI model of point j."""
+        return ARXModel(A=self.A[j].copy(), B=self.B[j].copy(), delay=self.delay)
+
+    def mean_model(self):
+        """The time-invariant model with the coefficients averaged over the period."""
+        return ARXModel(A=self.A.mean(axis=0), B=self.B.mean(axis=0), delay=self.delay)
+
+    def predict(self, u, y):
+        """One-step-ahead prediction of eq. (14) on data (u, y) covering whole periods."""
+        u, y = _check_pair(u, y)
+        phi, _ = regressors(u, y, self.na, self.nb, self.delay)
+        theta = np.concatenate([self.A[:, 1:], self.B], axis=1)      # (period, n_par)
+        j = np.arange(y.size) % self.period
+        return np.einsum("kp,kp->k", phi, theta[j])
+
+    def simulate(self, u):
+        """Output of the periodic model for input ``u`` from zero initial conditions."""
+        return predict_free_run(self.A, self.B, self.delay, np.asarray(u, dtype=float))
+
+
+def predict_free_run(A, B, delay, u):
+    """Free-run simulation of a periodic ARX model (rows of A, B by point k mod period)."""
+    u = np.ascontiguousarray(u, dtype=float)
+    y = np.zeros(u.size)
+    arx_recursion(np.ascontiguousarray(A, dtype=float), np.ascontiguousarray(B, dtype=float),
+                  int(delay), u, y, 0, u.size)
+    return y
+
+
+@jit
+def arx_recursion(A, B, delay, u, y, k0, k1):
+    """Fill y[k0:k1] in place by the periodic ARX recursion (samples before 0 are zero)."""
+    period = A.shape[0]
+    na = A.shape[1] - 1
+    nb = B.shape[1] - 1
+    for k in range(k0, k1):
+        j = k % period
+        acc = 0.0
+        for i in range(1, min(na, k) + 1):
+            acc -= A[j, i] * y[k - i]
+        for i in range(nb + 1):
+            s = k - delay - i
+            if s >= 0:
+                acc += B[j, i] * u[s]
+        y[k] = acc
+
+
+def fit_periodic_arx(u, y, period, na, nb, delay):
+    """Periodic least squares, eq. (13): one ARX model per point j = 0..period-1.
+
+    ``u``, ``y`` are deviation data (input and output about the nominal trajectories) covering a
+    whole number of periods, the first sample at the point j = 0. The model of point j is fitted on
+    the samples k = j, j + period, j + 2 period, ... (the same point of every cycle); its
+    regressor reaches back into the previous cycle, so only samples in the very first cycle
+    without a full history are left out. All points are solved in one stacked QR factorisation.
+    """
+    u, y = _check_pair(u, y)
+    na, nb, delay = _check_orders(na, nb, delay)
+    if int(period) != period or period < 1:
+        raise ValueError(f"period: must be a positive integer, got {period}")
+    period = int(period)
+    if y.size % period:
+        raise ValueError(f"u, y: length {y.size} is not a whole number of periods of {period}")
+    n_cycles = y.size // period
+    n_par = na + nb + 1
+    phi, lag = regressors(u, y, na, nb, delay)
+    valid = np.arange(y.size) >= lag
+    cycles_used = valid.reshape(n_cycles, period).sum(axis=0)
+    if cycles_used.min() < n_par:
+        raise ValueError(f"u, y: {n_cycles} cycles give as few as {cycles_used.min()} equations "
+                         f"per point for {n_par} parameters; more cycles are needed")
+    # zero rows (samples without history) do not change a least-squares solution
+    phi = np.where(valid[:, None], phi, 0.0)
+    target = np.where(valid, y, 0.0)
+    phi_j = phi.reshape(n_cycles, period, n_par).transpose(1, 0, 2)   # (period, cycles, n_par)
+    y_j = target.reshape(n_cycles, period).T                           # (period, cycles)
+    q, r = np.linalg.qr(phi_j)
+    theta = np.linalg.solve(r, np.einsum("jcp,jc->jp", q, y_j)[..., None])[..., 0]
+    sv = np.linalg.svd(phi_j, compute_uv=False)
+    cond = sv[:, 0] / sv[:, -1]
+    if not np.all(np.isfinite(cond)) or cond.max() > ILL_CONDITIONED:
+        warnings.warn(f"fit_periodic_arx: largest per-point condition number {cond.max():.3g}: "
+                      f"the data do not excite the model at every point", PoorExcitationWarning,
+                      stacklevel=2)
+    A = np.concatenate([np.ones((period, 1)), theta[:, :na]], axis=1)
+    return PeriodicARXModel(A=A, B=theta[:, na:].copy(), delay=delay, cycles_used=cycles_used,
+                            condition_numbers=cond)
+
+
+def prediction_error_stats(model, u, y, period, skip=None):
+    """Mean and standard deviation of the one-step prediction error at each point, eq. (14).
+
+    ``model`` is an :class:`ARXModel` or a :class:`PeriodicARXModel`; ``u``, ``y`` cover whole
+    periods. The first ``skip`` samples (default: the model's lag) are left out. Returns a
+    DataFrame indexed by the point j with columns ``mean``, ``std``, ``rms`` (in the data's unit).
+    """
+    u, y = _check_pair(u, y)
+    if int(period) != period or period < 1 or y.size % period:
+        raise ValueError(f"period: {period} does not divide the data length {y.size}")
+    period = int(period)
+    lag = max(model.na, model.delay + model.nb)
+    skip = lag if skip is None else int(skip)
+    err = y - model.predict(u, y)
+    err[:skip] = np.nan
+    err = err.reshape(-1, period)
+    return pd.DataFrame({"mean": np.nanmean(err, axis=0), "std": np.nanstd(err, axis=0),
+                         "rms": np.sqrt(np.nanmean(err ** 2, axis=0))},
+                        index=pd.RangeIndex(period, name="j"))

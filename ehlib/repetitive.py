@@ -1,0 +1,259 @@
+"""Repetitive control (eq. 15), time-invariant or gain-scheduled periodic, and its feedforward.
+
+The controller of Tsao and Tomizuka [8], eq. (15), acting on deviations from the nominal
+trajectories::
+
+    u_rep(k) = Q(q, q^-1) [ u_rep(k - N) + w(k - N) ],    w(k) = q^L M_s(k)(q^-1) e(k)
+    M_j(q^-1) = A_j(q^-1) q^-m B_j(q) / b_j,   b_j = (|B_0,j| + ... + |B_m,j|)^2,   L = d + m
+    Q(q, q^-1) = (0.25 q + 0.5 + 0.25 q^-1)^4                                  (zero phase)
+
+so ``w(k) = sum_l M_s(k),l e(k + L - l)``. ``e = r_delta - delta_x`` is the tracking error of the
+perturbed output, the total input is ``in_xam = in_nom + delta_in_ff + u_rep``.
+
+Scheduling (which point's coefficients act on which sample): the correction ``w(k)`` for the
+input sample k is built with the inverse ``M_j`` of the point ``j = (k + d) mod N``, the first
+output sample that u(k) moves (the model of point j predicts the output at j). The time-invariant
+controller is the special case of a periodic model whose points are all equal; there is one code
+path for both.
+
+Causality: u_rep(k) needs e up to k - N + L + 4 (Q reaches 4 samples ahead), so a whole block of
+``N - L - 4`` inputs can be computed before the block runs. :func:`run_repetitive` runs the loop
+block by block, which is the same as running it sample by sample.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .ident import ARXModel, PeriodicARXModel, arx_recursion
+
+
+def q_filter_taps(order=4):
+    """Taps of Q = (0.25 q + 0.5 + 0.25 q^-1)^order, from q^order down to q^-order (sum 1)."""
+    taps = np.array([1.0])
+    for _ in range(int(order)):
+        taps = np.convolve(taps, [0.25, 0.5, 0.25])
+    return taps
+
+
+def zpetc(A, B, delay):
+    """ZPETC inverse of eq. (15) for one model: returns (M, L, b).
+
+    ``M`` holds the coefficients of M(q^-1) = A(q^-1) q^-m B(q) / b in powers of q^-1 (length
+    na + nb + 1), ``L = d + m`` and ``b = (|B_0| + ... + |B_m|)^2``. Then q^L M(q^-1) times the
+    plant q^-d B(q^-1)/A(q^-1) is B(q^-1) B(q) / b: zero phase, gain at most 1.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    if A.ndim != 1 or A.size < 1 or A[0] != 1.0:
+        raise ValueError("A: expected a 1-D array with A[0] == 1")
+    if B.ndim != 1 or B.size < 1 or not np.any(B):
+        raise ValueError("B: expected a 1-D array, not all zero")
+    b = float(np.sum(np.abs(B)) ** 2)
+    return np.convolve(A, B[::-1]) / b, int(delay) + B.size - 1, b
+
+
+def learning_gain(B, omega):
+    """Gain |B(e^jw)|^2 / b of the learning loop at normalised frequencies ``omega`` (rad/sample)."""
+    B = np.asarray(B, dtype=float)
+    z = np.exp(-1j * np.outer(np.atleast_1d(omega), np.arange(B.size)))
+    return np.abs(z @ B) ** 2 / np.sum(np.abs(B)) ** 2
+
+
+class RepetitiveController:
+    """Gain-scheduled periodic repetitive controller of eq. (15) for a periodic ARX model.
+
+    ``model`` is a :class:`~ehlib.ident.PeriodicARXModel` (or an :class:`~ehlib.ident.ARXModel`
+    together with ``period``, for the time-invariant controller). Attributes: ``M`` (N, na+nb+1),
+    ``L``, ``b`` (N,), ``q`` (the Q taps), ``horizon`` (inputs computable ahead).
+    """
+
+    def __init__(self, model, period=None, q_order=4):
+        if isinstance(model, ARXModel):
+            if period is None:
+                raise ValueError("period: needed with a time-invariant model")
+            model = PeriodicARXModel.from_lti(model, int(period))
+        if not isinstance(model, PeriodicARXModel):
+            raise ValueError("model: expected an ARXModel or a PeriodicARXModel")
+        self.model = model
+        self.N = model.period
+        rows = [zpetc(model.A[j], model.B[j], model.delay) for j in range(self.N)]
+        self.M = np.array([r[0] for r in rows])
+        self.L = rows[0][1]
+        self.b = np.array([r[2] for r in rows])
+        self.q = q_filter_taps(q_order)
+        self.q_half = (self.q.size - 1) // 2
+        self.horizon = self.N - self.L - self.q_half
+        if self.horizon < 1:
+            raise ValueError(f"model: L = {self.L} plus the Q filter's reach {self.q_half} leaves "
+                             f"no causal horizon within the period N = {self.N}")
+        # the point whose inverse builds the correction for input sample k
+        self.schedule = (np.arange(self.N) + model.delay) % self.N
+
+    def corrections(self, e, k_from, k_to):
+        """w(k) = sum_l M_s(k),l e(k + L - l) for k in [k_from, k_to); e before 0 is zero."""
+        k = np.arange(k_from, k_to)
+        idx = k[:, None] + self.L - np.arange(self.M.shape[1])[None, :]
+        vals = np.where(idx >= 0, e[np.clip(idx, 0, None)], 0.0)
+        return np.einsum("kl,kl->k", self.M[self.schedule[k % self.N]], vals)
+
+    def inputs(self, u_rep, w, k_from, k_to):
+        """u_rep(k) = sum_i q_i [u_rep + w](k - N + i) for k in [k_from, k_to) (before 0: zero)."""
+        k = np.arange(k_from, k_to)
+        idx = k[:, None] - self.N + np.arange(-self.q_half, self.q_half + 1)[None, :]
+        ok = idx >= 0
+        safe = np.clip(idx, 0, None)
+        vals = np.where(ok, u_rep[safe] + w[safe], 0.0)
+        return vals @ self.q[::-1]
+
+
+@dataclass
+class LoopResult:
+    """One run of the repetitive loop; arrays of shape (n_cycles, N), deviation units (m)."""
+
+    error: np.ndarray          # e = r_delta - delta_x
+    output: np.ndarray         # delta_x
+    input: np.ndarray          # total delta_in = feedforward + u_rep
+    repetitive: np.ndarray     # u_rep
+    feedforward: np.ndarray    # (N,) the feedforward used
+
+    @property
+    def n_cycles(self):
+        return self.error.shape[0]
+
+
+def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None):
+    """Run the repetitive loop for ``n_cycles`` periods against a plant.
+
+    ``advance(k0, delta_in)`` applies the block of input deviations starting at sample ``k0`` and
+    returns the output deviations (the rig, through :func:`rig_deviation_plant`, or a model,
+    through :func:`model_plant`). ``r_delta`` is the perturbed reference (N,), ``feedforward`` an
+    optional fixed input (N,). Returns a :class:`LoopResult`.
+    """
+    N = controller.N
+    r_delta = np.asarray(r_delta, dtype=float)
+    if r_delta.shape != (N,):
+        raise ValueError(f"r_delta: expected shape ({N},), got {r_delta.shape}")
+    if not np.all(np.isfinite(r_delta)):
+        raise ValueError("r_delta: contains NaN or infinite values")
+    ff = np.zeros(N) if feedforward is None else np.asarray(feedforward, dtype=float)
+    if ff.shape != (N,) or not np.all(np.isfinite(ff)):
+        raise ValueError(f"feedforward: expected {N} finite values, got shape {ff.shape}")
+    if int(n_cycles) != n_cycles or n_cycles < 1:
+        raise ValueError(f"n_cycles: must be a positive integer, got {n_cycles}")
+    total = int(n_cycles) * N
+    e = np.zeros(total)
+    y = np.zeros(total)
+    u_rep = np.zeros(total)
+    w = np.zeros(total)
+    u_all = np.zeros(total)
+    w_done = 0
+    k0 = 0
+    while k0 < total:
+        k1 = min(k0 + controller.horizon, total)
+        u_rep[k0:k1] = controller.inputs(u_rep, w, k0, k1)
+        j = np.arange(k0, k1) % N
+        u_all[k0:k1] = ff[j] + u_rep[k0:k1]
+        y[k0:k1] = advance(k0, u_all[k0:k1])
+        e[k0:k1] = r_delta[j] - y[k0:k1]
+        w_to = max(w_done, k1 - controller.L)
+        w[w_done:w_to] = controller.corrections(e, w_done, w_to)
+        w_done = w_to
+        k0 = k1
+    shape = (int(n_cycles), N)
+    return LoopResult(error=e.reshape(shape), output=y.reshape(shape),
+                      input=u_all.reshape(shape), repetitive=u_rep.reshape(shape),
+                      feedforward=ff.copy())
+
+
+def model_plant(model, n_samples):
+    """An ``advance(k0, u)`` for :func:`run_repetitive` that simulates an ARX model.
+
+    ``model`` is an :class:`~ehlib.ident.ARXModel` or :class:`~ehlib.ident.PeriodicARXModel`;
+    the periodic model's point j acts at the samples k with k mod N == j.
+    """
+    if isinstance(model, ARXModel):
+        A, B = model.A[None, :], model.B[None, :]
+    else:
+        A, B = model.A, model.B
+    A = np.ascontiguousarray(A, dtype=float)
+    B = np.ascontiguousarray(B, dtype=float)
+    u = np.zeros(int(n_samples))
+    y = np.zeros(int(n_samples))
+
+    def advance(k0, du):
+        k1 = k0 + du.size
+        u[k0:k1] = du
+        arx_recursion(A, B, int(model.delay), u, y, k0, k1)
+        return y[k0:k1].copy()
+
+    return advance
+
+
+def rig_deviation_plant(rig, in_nom, x_nom):
+    """An ``advance(k0, delta_in)`` that runs the rig about the nominal trajectories (N,).
+
+    The rig continues from its present state; the caller resets it (or brings it to the nominal
+    periodic steady state) first. Returns delta_x = x_am - x_nom.
+    """
+    in_nom = np.asarray(in_nom, dtype=float)
+    x_nom = np.asarray(x_nom, dtype=float)
+    if in_nom.shape != x_nom.shape or in_nom.ndim != 1:
+        raise ValueError("in_nom, x_nom: expected two 1-D arrays of the period's length")
+    N = in_nom.size
+
+    def advance(k0, du):
+        j = np.arange(k0, k0 + du.size) % N
+        return rig.advance(in_nom[j] + du) - x_nom[j]
+
+    return advance
+
+
+def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
+    """Feedforward input by offline simulation of the repetitive controller on ``model``.
+
+    Runs the controller for ``model`` (or the given ``controller``) on the model itself with the
+    perturbed reference, in chunks of 20 cycles, until the input changes by less than ``tol``
+    times its peak from one cycle to the next (or ``max_cycles``). Returns
+    ``(delta_in_ff, result)`` with the converged one-period input and the :class:`LoopResult`
+    of the last chunk (its ``n_cycles`` attribute says how many were run in all via
+    ``result.cycles_total``).
+    """
+    period = r_delta.size
+    controller = RepetitiveController(model, period=period) if controller is None else controller
+    n = 20
+    while True:
+        res = run_repetitive(model_plant(model, n * period), controller, r_delta, n)
+        change = np.max(np.abs(res.input[-1] - res.input[-2]))
+        peak = max(np.max(np.abs(res.input[-1])), 1e-300)
+        if change <= tol * peak or n >= max_cycles:
+            break
+        n = min(2 * n, max_cycles)
+    res.cycles_total = n
+    res.converged = bool(change <= tol * peak)
+    return res.input[-1].copy(), res
+
+
+def tracking_metrics(error, last=10):
+    """Steady-state error figures from per-cycle errors (n_cycles, N), over the last cycles.
+
+    Returns a dict: ``max`` and ``rms`` (the mean over the last ``last`` cycles of each cycle's
+    maximum absolute and RMS error, the paper's figures), ``max_mean`` and ``rms_mean`` (of the
+    cycle-averaged error: the repeatable part), and ``nonrepeatable_rms`` (RMS of each cycle's
+    deviation from that average).
+    """
+    error = np.asarray(error, dtype=float)
+    if error.ndim != 2:
+        raise ValueError(f"error: expected (n_cycles, N), got shape {error.shape}")
+    if int(last) != last or not 1 <= last <= error.shape[0]:
+        raise ValueError(f"last: must be an integer in 1..{error.shape[0]}, got {last}")
+    tail = error[-int(last):]
+    mean = tail.mean(axis=0)
+    return {
+        "max": float(np.mean(np.max(np.abs(tail), axis=1))),
+        "rms": float(np.mean(np.sqrt(np.mean(tail ** 2, axis=1)))),
+        "max_mean": float(np.max(np.abs(mean))),
+        "rms_mean": float(np.sqrt(np.mean(mean ** 2))),
+        "nonrepeatable_rms": float(np.sqrt(np.mean((tail - mean) ** 2))) if last > 1 else 0.0,
+    }
