@@ -34,10 +34,7 @@ launch_buttons:
 
 sphinx:
   config:
-    numfig: true
-    numfig_secnum_depth: 0
-    math_numfig: true
-    math_eqref_format: "({number})"
+    numfig: false
     bibtex_reference_style: author_year
     bibtex_default_style: plain
     nb_merge_streams: true

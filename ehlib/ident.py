@@ -323,3 +323,30 @@ def prediction_error_stats(model, u, y, period, skip=None):
     return pd.DataFrame({"mean": np.nanmean(err, axis=0), "std": np.nanstd(err, axis=0),
                          "rms": np.sqrt(np.nanmean(err ** 2, axis=0))},
                         index=pd.RangeIndex(period, name="j"))
+
+
+def random_periodic_arx(period, na, nb, delay=1, variation=0.5, seed=None):
+    """A stable random periodic ARX model whose coefficients vary smoothly along the period.
+
+    Each point's A_j has its roots inside radius 0.8 (so the frozen models are stable; with the
+    smooth variation the periodic system is stable too), and B_j = B_0 (1 + variation * cos(...)).
+    For examples and tests: returns a :class:`PeriodicARXModel`.
+    """
+    rng = _rng(seed)
+    if int(period) != period or period < 1:
+        raise ValueError(f"period: must be a positive integer, got {period}")
+    na, nb, delay = _check_orders(na, nb, delay)
+    j = np.arange(int(period))
+    n_pairs, n_real = na // 2, na % 2
+    radius0 = rng.uniform(0.2, 0.7, n_pairs + n_real)
+    angle = np.concatenate([rng.uniform(0.1, np.pi - 0.1, n_pairs), np.zeros(n_real)])
+    A = np.ones((int(period), na + 1))
+    for t in j:
+        radius = radius0 * (1 + 0.15 * np.sin(2 * np.pi * t / period + np.arange(radius0.size)))
+        roots = radius * np.exp(1j * angle)
+        roots = np.concatenate([roots[:n_pairs], np.conj(roots[:n_pairs]), roots[n_pairs:].real])
+        A[t] = np.real(np.poly(roots)) if na else 1.0
+    b0 = rng.uniform(0.2, 1.0, nb + 1)
+    phase = rng.uniform(0, 2 * np.pi, nb + 1)
+    B = b0 * (1 + variation * np.cos(2 * np.pi * j[:, None] / period + phase))
+    return PeriodicARXModel(A=A, B=B, delay=delay)

@@ -127,3 +127,26 @@ def delay_of(sys_d, tol=1e-12):
         if abs(m) > tol * scale:
             return k
     raise ValueError("sys_d: all Markov parameters vanish")
+
+
+def linearize_along(record, indices, params=None):
+    """Frozen linearisations P_o'(s) at samples ``indices`` of a physics record.
+
+    ``record`` is a :class:`ehlib.rig.PhysicsRecord` (a run of the rig's insides, for the system
+    description only). Returns a list of continuous ``control.StateSpace`` from v3m to x.
+    """
+    params = load_rig_parameters() if params is None else params
+    out = []
+    for k in indices:
+        if not 0 <= k < record.states.shape[0]:
+            raise ValueError(f"indices: {k} is outside the record of {record.states.shape[0]}")
+        out.append(linearize(params, record.states[k], record.v3m[k], record.p_s[k]))
+    return out
+
+
+def load_pressure_gain(state, params=None):
+    """Flow-gain factor sqrt((p_s - |p_L|) / p_s) of the valve at a state (Merritt eq. 5-47)."""
+    params = load_rig_parameters() if params is None else params
+    p_load = state[4] - state[5]
+    return float(np.sqrt(max(params["supply_pressure"] - abs(p_load), 0.0) /
+                         params["supply_pressure"]))

@@ -27,3 +27,173 @@ def style():
         "lines.linewidth": 1.4,
     })
     np.set_printoptions(precision=4, suppress=True, linewidth=100)
+
+
+def _box(ax, xy, w, h, text, fc="#eef3fb"):
+    from matplotlib.patches import FancyBboxPatch
+    x, y = xy
+    ax.add_patch(FancyBboxPatch((x - w / 2, y - h / 2), w, h, boxstyle="round,pad=0.02",
+                                fc=fc, ec="#334", lw=1.0))
+    ax.text(x, y, text, ha="center", va="center", fontsize=8.5)
+
+
+def _sum(ax, xy, r=0.18):
+    from matplotlib.patches import Circle
+    ax.add_patch(Circle(xy, r, fc="white", ec="#334", lw=1.0))
+    ax.text(xy[0], xy[1], "+", ha="center", va="center", fontsize=9)
+
+
+def _arrow(ax, a, b, text=None, where="above", color="#334"):
+    ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle="-|>", lw=1.0, color=color,
+                                                   shrinkA=0, shrinkB=0))
+    if text:
+        mx, my = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2
+        dy = 0.17 if where == "above" else -0.2
+        ax.text(mx, my + dy, text, ha="center", va="center", fontsize=8, style="italic")
+
+
+def block_diagram(ax=None):
+    """Figure 1: the control system block diagram, drawn from boxes and arrows."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+    if ax is None:
+        _, ax = plt.subplots(figsize=(11, 4.2))
+    ax.set_xlim(0, 15.0)
+    ax.set_ylim(0, 6.2)
+    ax.axis("off")
+    line = dict(color="#334", lw=1.0)
+    y0 = 1.6
+    # the rig: H-infinity loop around the proportional loop, valve and actuator
+    ax.add_patch(Rectangle((6.95, 0.3), 7.45, 2.5, fc="#f7f7f7", ec="#999", ls="--", lw=0.8))
+    ax.text(14.3, 2.6, "rig: plant $P_o$, eqs. (2)-(3)", ha="right", fontsize=8, color="#555")
+    _sum(ax, (7.45, y0))
+    _box(ax, (8.75, y0), 1.7, 0.8, "$H_\\infty$ controller\n(10th order)")
+    _box(ax, (11.0, y0), 2.1, 0.8, "proportional loop\n(gain 1), eq. (1)")
+    _box(ax, (13.25, y0), 1.6, 0.8, "servovalve +\nactuator")
+    _arrow(ax, (7.63, y0), (7.9, y0))
+    _arrow(ax, (9.6, y0), (9.95, y0))
+    ax.text(9.78, y0 + 0.55, "$v_{3m}$", ha="center", fontsize=8)
+    _arrow(ax, (12.05, y0), (12.45, y0))
+    ax.plot([14.05, 14.2, 14.2, 7.45, 7.45], [y0, y0, 0.6, 0.6, y0 - 0.18], **line)
+    ax.text(7.55, 0.95, "$-$", fontsize=9)
+    ax.text(10.8, 0.4, "laser encoder, 0.6 $\\mu$m", fontsize=8, ha="center")
+    _arrow(ax, (14.2, y0), (14.9, y0))
+    ax.text(14.6, y0 + 0.2, "$x_{am}$", fontsize=9, ha="center")
+    # the periodic method: nominal input + feedforward + repetitive controller
+    _sum(ax, (6.2, y0))
+    _arrow(ax, (6.38, y0), (7.27, y0))
+    ax.text(6.82, y0 + 0.2, "$in_{xam}$", fontsize=8, ha="center")
+    _box(ax, (3.6, 4.9), 2.8, 0.6, "nominal input $in_{xamNOM}$")
+    _box(ax, (3.6, 3.9), 2.8, 0.6, "feedforward $\\Delta in_{xamff}$")
+    _box(ax, (3.55, y0), 3.3, 1.0, "periodic repetitive controller\n$Q\\,[q^{-N}(\\cdot) + q^{-N+L} M_j]$, eq. (15)")
+    _box(ax, (3.55, 0.45), 3.3, 0.5, "gain scheduling: $M_j$, $j = (k+d)$ mod $N$", fc="#fff6e5")
+    _arrow(ax, (3.6, 0.7), (3.6, 1.1))
+    ax.plot([5.0, 6.2], [4.9, 4.9], **line)
+    _arrow(ax, (6.2, 4.9), (6.2, y0 + 0.18))
+    ax.plot([5.0, 5.9], [3.9, 3.9], **line)
+    _arrow(ax, (5.9, 3.9), (6.08, y0 + 0.13))
+    _arrow(ax, (5.2, y0), (6.02, y0))
+    ax.text(5.55, y0 + 0.2, "$\\Delta in_{xamrep}$", fontsize=8, ha="center")
+    # the perturbed output and its error
+    _sum(ax, (1.0, 3.2))
+    _sum(ax, (1.0, y0))
+    ax.plot([14.4, 14.4, 1.0], [y0, 5.9, 5.9], **line)
+    _arrow(ax, (1.0, 5.9), (1.0, 3.38))
+    ax.text(1.1, 4.6, "$x_{am}$", fontsize=8)
+    _arrow(ax, (0.1, 3.2), (0.82, 3.2))
+    ax.text(0.15, 3.42, "$x_{amNOM}$", fontsize=8)
+    ax.text(0.62, 2.9, "$-$", fontsize=9)
+    _arrow(ax, (1.0, 3.02), (1.0, y0 + 0.18))
+    ax.text(1.1, 2.35, "$\\Delta x_{am}$", fontsize=8)
+    ax.text(0.85, 1.2, "$-$", fontsize=9)
+    _arrow(ax, (0.1, y0), (0.82, y0))
+    ax.text(0.35, y0 + 0.22, "$r_{\\Delta xam}$", fontsize=8, ha="center")
+    _arrow(ax, (1.18, y0), (2.1, y0))
+    ax.text(1.6, y0 + 0.22, "$e_{\\Delta xam}$", fontsize=8, ha="center")
+    return ax
+
+
+def bode(systems, labels, f_max=1000.0, axes=None):
+    """Magnitude and phase of continuous or discrete LTI systems against frequency in Hz."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
+    f = np.logspace(-1, np.log10(f_max), 400)
+    for sys, label in zip(systems, labels):
+        w = 2 * np.pi * f
+        if sys.isdtime(strict=True):
+            ok = f < 0.5 / sys.dt
+            resp = np.array([sys(np.exp(1j * wi * sys.dt)) for wi in w[ok]]).ravel()
+            ff = f[ok]
+        else:
+            resp = np.array([sys(1j * wi) for wi in w]).ravel()
+            ff = f
+        axes[0].loglog(ff, np.abs(resp), label=label)
+        axes[1].semilogx(ff, np.degrees(np.unwrap(np.angle(resp))), label=label)
+    axes[0].set_ylabel("magnitude")
+    axes[1].set_ylabel("phase (deg)")
+    axes[1].set_xlabel("frequency (Hz)")
+    axes[0].legend(fontsize=8)
+    return axes
+
+
+def nominal_response(case, axes=None):
+    """Figure 2: top, nominal input (dotted) and reference (solid); bottom, nominal error."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 4.8), sharex=True)
+    j = np.arange(case.reference.size)
+    axes[0].plot(j, case.reference * MM, "k-", label="reference trajectory")
+    axes[0].plot(j, case.in_nom * MM, "k:", label="nominal input")
+    axes[0].set_ylabel("mm")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(j, case.nominal_error * UM, "k-")
+    axes[1].set_ylabel("nominal error ($\\mu$m)")
+    axes[1].set_xlabel("point of the period $j$")
+    return axes
+
+
+def iteration_illustration(ax=None):
+    """Figure 3: the successive iteration in function space and performance space."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.8))
+    xs = np.array([1.0, 3.2, 5.2, 7.4])
+    ys = np.array([4.2, 2.6, 1.5, 0.35])
+    radii = [1.0, 0.85, 0.7]
+    for i in range(3):
+        ax.add_patch(Circle((xs[i], ys[i]), radii[i], fc="#eef3fb", ec="#6b8cc7", lw=1.0))
+        ax.annotate("", xy=(xs[i + 1], ys[i + 1]), xytext=(xs[i], ys[i]),
+                    arrowprops=dict(arrowstyle="-|>", lw=1.1, color="#334"))
+        ax.text(xs[i] + 0.1, ys[i] + radii[i] + 0.15, f"$R_{i + 1}$", fontsize=9, color="#6b8cc7")
+    labels = ["$(in^{(1)}_{xam}, x^{(1)}_{am})$", "$(in^{(2)}_{xam}, x^{(2)}_{am})$",
+              "$(in^{(3)}_{xam}, x^{(3)}_{am})$", "$(in^{*}_{xam}, x_{amref})$"]
+    for x, y, lab in zip(xs, ys, labels):
+        ax.plot(x, y, "ko", ms=4)
+        ax.text(x + 0.12, y - 0.32, lab, fontsize=8.5)
+    ax.plot(xs[-1], ys[-1], "k*", ms=10)
+    ax.set_xlim(0, 9.5)
+    ax.set_ylim(0, 5.6)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_xlabel("iterations  /  input trajectory (function space)")
+    ax.set_ylabel("tracking error  /  output trajectory")
+    ax.grid(False)
+    return ax
+
+
+def learning_gain_plot(B, N=200, harmonics=30, ax=None, label=None):
+    """Learning gain |B(e^jw)|^2 / b of eq. (15) and Q's gain at the cam harmonics."""
+    import matplotlib.pyplot as plt
+    from .repetitive import learning_gain
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.0))
+    k = np.arange(harmonics + 1)
+    w = 2 * np.pi * k / N
+    ax.plot(k, learning_gain(B, w), "o-", ms=3, label=label or "learning gain $|B|^2/b$")
+    ax.plot(k, np.cos(w / 2) ** 8, "k--", lw=1, label="$Q$")
+    ax.set_xlabel("cam harmonic $k$ (10 Hz each)")
+    ax.set_ylim(0, 1.05)
+    ax.legend(fontsize=8)
+    return ax

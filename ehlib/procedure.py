@@ -74,10 +74,11 @@ class Baseline:
         raise ValueError(f"amplitude_mm: no case at {amplitude_mm} mm")
 
 
-def identify_lti(rig, amplitude=300e-6, m_cycle=100, order=18, delay=1, hold=7, seed=None,
+def identify_lti(rig, amplitude=300e-6, m_cycle=100, order=18, delay=None, hold=7, seed=None,
                  in_nom=None):
     """Excite the rig about ``in_nom`` (default zero) and fit an LTI ARX model (eq. 11).
 
+    ``delay`` None estimates d from the same data (:func:`ehlib.ident.estimate_delay`).
     Returns ``(model, excitation, response)`` where the model maps the input deviation to the
     output deviation; with ``in_nom`` None the deviations are the absolute signals.
     """
@@ -85,6 +86,8 @@ def identify_lti(rig, amplitude=300e-6, m_cycle=100, order=18, delay=1, hold=7, 
     base = np.zeros(m_cycle * N) if in_nom is None else np.tile(in_nom, m_cycle)
     rig.reset()
     y = rig.run(base + du)
+    if delay is None:
+        delay = ident.estimate_delay(du, y)
     with warnings.catch_warnings():
         # an 18th-order fit is ill-conditioned on a smooth plant; the condition number is kept
         warnings.simplefilter("ignore", ident.PoorExcitationWarning)
@@ -107,7 +110,7 @@ def track(rig, controller, model, reference, cycles=200, average=10, amplitude=N
                         feedforward_cycles=ff_run.cycles_total)
 
 
-def run_baseline(seed=0, amplitudes_mm=cam.AMPLITUDES_MM, order=18, delay=1, excitation=300e-6,
+def run_baseline(seed=0, amplitudes_mm=cam.AMPLITUDES_MM, order=18, delay=None, excitation=300e-6,
                  m_cycle=100, cycles=200, average=10, params=None):
     """The Section 3 baseline on a rig with the given seed; returns a :class:`Baseline`."""
     rig_seed, excitation_seed = _seeds(seed, 2)

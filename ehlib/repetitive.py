@@ -257,3 +257,17 @@ def tracking_metrics(error, last=10):
         "rms_mean": float(np.sqrt(np.mean(mean ** 2))),
         "nonrepeatable_rms": float(np.sqrt(np.mean((tail - mean) ** 2))) if last > 1 else 0.0,
     }
+
+
+def cycle_multiplier(B, N, q_order=4, harmonics=None):
+    """Per-cycle error multiplier |Q (1 - |B|^2/b)| of the LTI loop on its own model, by harmonic.
+
+    With an exact model, the error at cam harmonic k evolves from one cycle to the next as
+    e_{i+1} = (1 - Q) r + Q (1 - lambda) e_i (lambda the learning gain), so the largest multiplier
+    is the slowest mode of the loop, the frequency-domain counterpart of the spectral radius of
+    eq. (16) for a time-invariant plant. Returns an array over k = 0..harmonics (default N/2).
+    """
+    harmonics = N // 2 if harmonics is None else int(harmonics)
+    w = 2 * np.pi * np.arange(harmonics + 1) / N
+    q = np.cos(w / 2) ** (2 * int(q_order))
+    return np.abs(q * (1.0 - learning_gain(B, w)))

@@ -13,8 +13,8 @@ import pandas as pd
 from ehlib.params import DATA_DIR, load_rig_parameters
 from ehlib.procedure import run_baseline
 
-FLOWS_LPM = (9.0, 10.0, 12.0, 20.0)
-MASSES_KG = (30.0, 35.0, 40.0)
+FLOWS_LPM = (9.0, 10.0, 12.0, 14.0, 20.0)
+MASSES_KG = (35.0, 40.0, 42.0)
 
 
 def main():
