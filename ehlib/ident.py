@@ -230,15 +230,23 @@ class PeriodicARXModel:
         j = np.arange(y.size) % self.period
         return np.einsum("kp,kp->k", phi, theta[j])
 
-    def simulate(self, u):
-        """Output of the periodic model for input ``u`` from zero initial conditions."""
-        return predict_free_run(self.A, self.B, self.delay, np.asarray(u, dtype=float))
+    def simulate(self, u, noise=None):
+        """Output of the periodic model for input ``u`` from zero initial conditions.
+
+        ``noise`` (same length as ``u``) enters as equation error: A_j y(k) = B_j u(k-d) + noise(k).
+        """
+        return predict_free_run(self.A, self.B, self.delay, np.asarray(u, dtype=float), noise)
 
 
-def predict_free_run(A, B, delay, u):
-    """Free-run simulation of a periodic ARX model (rows of A, B by point k mod period)."""
+def predict_free_run(A, B, delay, u, noise=None):
+    """Free-run simulation of a periodic ARX model (rows of A, B by point k mod period).
+
+    ``noise`` is an optional equation error added at each step (default none).
+    """
     u = np.ascontiguousarray(u, dtype=float)
-    y = np.zeros(u.size)
+    y = np.zeros(u.size) if noise is None else np.array(noise, dtype=float)
+    if y.shape != u.shape:
+        raise ValueError(f"noise: expected shape {u.shape}, got {y.shape}")
     arx_recursion(np.ascontiguousarray(A, dtype=float), np.ascontiguousarray(B, dtype=float),
                   int(delay), u, y, 0, u.size)
     return y
@@ -246,13 +254,14 @@ def predict_free_run(A, B, delay, u):
 
 @jit
 def arx_recursion(A, B, delay, u, y, k0, k1):
-    """Fill y[k0:k1] in place by the periodic ARX recursion (samples before 0 are zero)."""
+    """y[k0:k1] += the periodic ARX recursion, in place (y holds any equation error on entry;
+    samples before 0 are zero)."""
     period = A.shape[0]
     na = A.shape[1] - 1
     nb = B.shape[1] - 1
     for k in range(k0, k1):
         j = k % period
-        acc = 0.0
+        acc = y[k]
         for i in range(1, min(na, k) + 1):
             acc -= A[j, i] * y[k - i]
         for i in range(nb + 1):

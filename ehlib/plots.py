@@ -197,3 +197,41 @@ def learning_gain_plot(B, N=200, harmonics=30, ax=None, label=None):
     ax.set_ylim(0, 1.05)
     ax.legend(fontsize=8)
     return ax
+
+
+def prediction_errors(stats, labels=("periodic", "time-invariant"), styles=("-", ":"), axes=None):
+    """Mean and standard deviation of the one-step prediction error at each point (microns).
+
+    ``stats`` is a DataFrame with one column level per model, each with ``mean`` and ``std``
+    columns (``ehlib.procedure.PeriodicIdentification.prediction_errors``).
+    """
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
+    for label, style in zip(labels, styles):
+        axes[0].plot(stats.index, stats[label]["mean"] * UM, "k" + style, label=label)
+        axes[1].plot(stats.index, stats[label]["std"] * UM, "k" + style, label=label)
+    axes[0].set_ylabel("mean ($\\mu$m)")
+    axes[1].set_ylabel("std. dev. ($\\mu$m)")
+    axes[1].set_xlabel("point of the period $j$")
+    axes[0].legend(fontsize=8)
+    return axes
+
+
+def periodic_coefficients(model, axes=None):
+    """Coefficients of a periodic ARX model along the period: A_1..A_3, B, and the local gain."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(3, 1, figsize=(7, 5.4), sharex=True)
+    j = np.arange(model.period)
+    for i in range(1, min(4, model.na + 1)):
+        axes[0].plot(j, model.A[:, i], label=f"$A_{i}$")
+    axes[0].legend(fontsize=8, ncol=3)
+    for i in range(min(6, model.nb + 1)):
+        axes[1].plot(j, model.B[:, i] * 1e3, label=f"$B_{i}$")
+    axes[1].set_ylabel("$\\times 10^{-3}$")
+    axes[1].legend(fontsize=8, ncol=6)
+    axes[2].plot(j, model.B.sum(axis=1) / model.A.sum(axis=1), "k")
+    axes[2].set_ylabel("$B_j(1)/A_j(1)$")
+    axes[2].set_xlabel("point of the period $j$")
+    return axes

@@ -122,3 +122,108 @@ def run_baseline(seed=0, amplitudes_mm=cam.AMPLITUDES_MM, order=18, delay=None, 
         r = cam.reference(amp * 1e-3, N)
         result.cases.append(track(rig, controller, model, r, cycles, average, amp * 1e-3))
     return result
+
+
+@dataclass
+class PerturbationData:
+    """Deviation data of a perturbation experiment about nominal trajectories (eqs. 6-7)."""
+
+    delta_in: np.ndarray          # input deviation, whole periods, m
+    delta_x: np.ndarray           # output deviation x_am - x_nom, m
+    in_nom: np.ndarray            # nominal input (N,), m
+    x_nom: np.ndarray             # nominal output (N,): the rig's periodic response to in_nom, m
+    amplitude: float              # excitation amplitude, m
+    hold: int
+
+    @property
+    def period(self):
+        return self.in_nom.size
+
+    @property
+    def n_cycles(self):
+        return self.delta_in.size // self.period
+
+    def cycles(self, first, last):
+        """The data of cycles first..last-1 as (delta_in, delta_x)."""
+        sl = slice(first * self.period, last * self.period)
+        return self.delta_in[sl], self.delta_x[sl]
+
+
+def perturbation_experiment(rig, in_nom, amplitude=300e-6, m_cycle=100, hold=7, seed=None,
+                            settle_cycles=30, nominal_cycles=10):
+    """Excite the rig about the nominal input and return the deviation data (Section 4).
+
+    The rig starts from rest and runs the nominal input alone for ``settle_cycles`` periods; the
+    nominal output ``x_nom`` is its response averaged over the last ``nominal_cycles`` of them
+    (the linearisation point the periodic model is about). Then, continuing, the held uniform
+    excitation is added for ``m_cycle`` periods: ``delta_in`` is the excitation and
+    ``delta_x = x_am - x_nom``.
+    """
+    in_nom = np.asarray(in_nom, dtype=float)
+    if in_nom.ndim != 1 or not np.all(np.isfinite(in_nom)):
+        raise ValueError("in_nom: expected a finite 1-D nominal input over one period")
+    if not 1 <= nominal_cycles <= settle_cycles:
+        raise ValueError(f"nominal_cycles: must be in 1..settle_cycles, got {nominal_cycles}")
+    period = in_nom.size
+    rig.reset()
+    settle = rig.advance(np.tile(in_nom, settle_cycles)).reshape(settle_cycles, period)
+    x_nom = settle[-nominal_cycles:].mean(axis=0)
+    du = ident.held_uniform(m_cycle * period, amplitude, hold=hold, seed=seed)
+    y = rig.advance(np.tile(in_nom, m_cycle) + du)
+    return PerturbationData(delta_in=du, delta_x=y - np.tile(x_nom, m_cycle), in_nom=in_nom,
+                            x_nom=x_nom, amplitude=amplitude, hold=hold)
+
+
+@dataclass
+class PeriodicIdentification:
+    """A periodic and a time-invariant model fitted on the same perturbation data."""
+
+    periodic: ident.PeriodicARXModel
+    lti: ident.ARXModel
+    data: PerturbationData
+
+    def prediction_errors(self, data=None):
+        """Per-point prediction-error statistics (eq. 14) of both models on ``data`` (default:
+        the fitting data), as one DataFrame with a column level per model."""
+        data = self.data if data is None else data
+        per = ident.prediction_error_stats(self.periodic, data.delta_in, data.delta_x,
+                                           data.period)
+        lti = ident.prediction_error_stats(self.lti, data.delta_in, data.delta_x, data.period)
+        return pd.concat({"periodic": per, "time-invariant": lti}, axis=1)
+
+
+def identify_periodic(data, delay, order=18, m_cycle=None):
+    """Fit the periodic model (eq. 13) and a time-invariant one (eq. 11) to perturbation data.
+
+    ``order`` is used for both na and nb. ``delay`` is the plant's d, a structural property best
+    estimated on clean data about rest (the baseline's identification; on data about a large
+    trajectory the periodic variation masks the first taps). ``m_cycle`` uses only the first
+    cycles.
+    """
+    m_cycle = data.n_cycles if m_cycle is None else int(m_cycle)
+    du, dy = data.cycles(0, m_cycle)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ident.PoorExcitationWarning)
+        periodic = ident.fit_periodic_arx(du, dy, data.period, order, order, delay)
+        lti = ident.fit_arx(du, dy, order, order, delay)
+    return PeriodicIdentification(periodic=periodic, lti=lti, data=data)
+
+
+def order_study(data, validation, delay, orders=(2, 4, 8, 12, 18), m_cycles=(25, 50, 100)):
+    """Held-out one-step prediction error (RMS over the period, m) by model order and m_cycle.
+
+    Fits on the first ``m_cycle`` cycles of ``data`` and predicts ``validation`` (a fresh
+    perturbation run about the same nominal). Returns a DataFrame indexed by (order, m_cycle).
+    """
+    rows = []
+    for order in orders:
+        for m in m_cycles:
+            if m > data.n_cycles or m < 2 * order + 2:
+                continue
+            fit = identify_periodic(data, delay, order=order, m_cycle=m)
+            val = fit.prediction_errors(validation)
+            rows.append({"order": order, "m_cycle": m,
+                         "periodic (fit)": fit.prediction_errors()["periodic"]["rms"].mean(),
+                         "periodic (held out)": val["periodic"]["rms"].mean(),
+                         "time-invariant (held out)": val["time-invariant"]["rms"].mean()})
+    return pd.DataFrame(rows).set_index(["order", "m_cycle"])
