@@ -195,6 +195,7 @@ class PeriodicARXModel:
     delay: int
     cycles_used: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     condition_numbers: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    window: int = 0
 
     @property
     def period(self):
@@ -271,7 +272,7 @@ def arx_recursion(A, B, delay, u, y, k0, k1):
         y[k] = acc
 
 
-def fit_periodic_arx(u, y, period, na, nb, delay):
+def fit_periodic_arx(u, y, period, na, nb, delay, window=0):
     """Periodic least squares, eq. (13): one ARX model per point j = 0..period-1.
 
     ``u``, ``y`` are deviation data (input and output about the nominal trajectories) covering a
@@ -279,12 +280,19 @@ def fit_periodic_arx(u, y, period, na, nb, delay):
     the samples k = j, j + period, j + 2 period, ... (the same point of every cycle); its
     regressor reaches back into the previous cycle, so only samples in the very first cycle
     without a full history are left out. All points are solved in one stacked QR factorisation.
+
+    ``window`` = w > 0 goes beyond the paper: the model of point j is fitted on the samples of the
+    points j-w .. j+w of every cycle (equal weights, around the period), trading a bias where the
+    dynamics change within the window for 2w+1 times the equations. ``window=0`` is eq. (13).
     """
     u, y = _check_pair(u, y)
     na, nb, delay = _check_orders(na, nb, delay)
     if int(period) != period or period < 1:
         raise ValueError(f"period: must be a positive integer, got {period}")
     period = int(period)
+    if int(window) != window or not 0 <= window < period // 2:
+        raise ValueError(f"window: must be an integer in 0..{period // 2 - 1}, got {window}")
+    window = int(window)
     if y.size % period:
         raise ValueError(f"u, y: length {y.size} is not a whole number of periods of {period}")
     n_cycles = y.size // period
@@ -292,7 +300,7 @@ def fit_periodic_arx(u, y, period, na, nb, delay):
     phi, lag = regressors(u, y, na, nb, delay)
     valid = np.arange(y.size) >= lag
     cycles_used = valid.reshape(n_cycles, period).sum(axis=0)
-    if cycles_used.min() < n_par:
+    if cycles_used.min() * (2 * window + 1) < n_par:
         raise ValueError(f"u, y: {n_cycles} cycles give as few as {cycles_used.min()} equations "
                          f"per point for {n_par} parameters; more cycles are needed")
     # zero rows (samples without history) do not change a least-squares solution
@@ -300,6 +308,10 @@ def fit_periodic_arx(u, y, period, na, nb, delay):
     target = np.where(valid, y, 0.0)
     phi_j = phi.reshape(n_cycles, period, n_par).transpose(1, 0, 2)   # (period, cycles, n_par)
     y_j = target.reshape(n_cycles, period).T                           # (period, cycles)
+    if window:
+        shifts = range(-window, window + 1)
+        phi_j = np.concatenate([np.roll(phi_j, -s, axis=0) for s in shifts], axis=1)
+        y_j = np.concatenate([np.roll(y_j, -s, axis=0) for s in shifts], axis=1)
     q, r = np.linalg.qr(phi_j)
     theta = np.linalg.solve(r, np.einsum("jcp,jc->jp", q, y_j)[..., None])[..., 0]
     sv = np.linalg.svd(phi_j, compute_uv=False)
@@ -310,7 +322,7 @@ def fit_periodic_arx(u, y, period, na, nb, delay):
                       stacklevel=2)
     A = np.concatenate([np.ones((period, 1)), theta[:, :na]], axis=1)
     return PeriodicARXModel(A=A, B=theta[:, na:].copy(), delay=delay, cycles_used=cycles_used,
-                            condition_numbers=cond)
+                            condition_numbers=cond, window=window)
 
 
 def prediction_error_stats(model, u, y, period, skip=None):

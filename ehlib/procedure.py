@@ -25,7 +25,9 @@ N = cam.N_DEFAULT
 
 
 def _seeds(seed, n):
-    return np.random.SeedSequence(seed).spawn(n)
+    """``n`` independent child seeds of an int or a ``numpy.random.SeedSequence``."""
+    parent = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    return parent.spawn(n)
 
 
 @dataclass
@@ -192,10 +194,10 @@ class PeriodicIdentification:
         return pd.concat({"periodic": per, "time-invariant": lti}, axis=1)
 
 
-def identify_periodic(data, delay, order=18, m_cycle=None):
+def identify_periodic(data, delay, order=18, m_cycle=None, nb=None, window=0):
     """Fit the periodic model (eq. 13) and a time-invariant one (eq. 11) to perturbation data.
 
-    ``order`` is used for both na and nb. ``delay`` is the plant's d, a structural property best
+    ``order`` is na, and nb too unless ``nb`` is given. ``delay`` is the plant's d, a structural property best
     estimated on clean data about rest (the baseline's identification; on data about a large
     trajectory the periodic variation masks the first taps). ``m_cycle`` uses only the first
     cycles.
@@ -204,8 +206,9 @@ def identify_periodic(data, delay, order=18, m_cycle=None):
     du, dy = data.cycles(0, m_cycle)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ident.PoorExcitationWarning)
-        periodic = ident.fit_periodic_arx(du, dy, data.period, order, order, delay)
-        lti = ident.fit_arx(du, dy, order, order, delay)
+        nb = order if nb is None else nb
+        periodic = ident.fit_periodic_arx(du, dy, data.period, order, nb, delay, window=window)
+        lti = ident.fit_arx(du, dy, order, nb, delay)
     return PeriodicIdentification(periodic=periodic, lti=lti, data=data)
 
 
@@ -227,3 +230,197 @@ def order_study(data, validation, delay, orders=(2, 4, 8, 12, 18), m_cycles=(25,
                          "periodic (held out)": val["periodic"]["rms"].mean(),
                          "time-invariant (held out)": val["time-invariant"]["rms"].mean()})
     return pd.DataFrame(rows).set_index(["order", "m_cycle"])
+
+
+# --------------------------------------------------------------------------------------------
+# Sections 5-7: periodic repetitive control about the nominal trajectories, and the iterations
+
+
+@dataclass
+class ScaledRun:
+    """The periodic controller and feedforward run for one scaling s of the perturbed reference."""
+
+    scaling: float
+    r_delta: np.ndarray            # s * (r - x_nom), (N,)
+    feedforward: np.ndarray        # delta_in_ff from the offline simulation, (N,)
+    simulated_output: np.ndarray   # perturbed output of the offline simulation at convergence
+    simulated_metrics: dict        # e_delta on the model (tracking_metrics of its last cycle)
+    feedforward_cycles: int
+    loop: repetitive.LoopResult    # the online run on the rig (deviation units)
+    perturbed_metrics: dict        # e_delta = r_delta - delta_x on the rig, last cycles
+    full_metrics: dict             # r - x_am on the rig, last cycles
+    in_new: np.ndarray             # in_nom + mean total input deviation, last cycles
+    x_new: np.ndarray              # mean measured x_am, last cycles
+    failure: str = ""              # why the rig run stopped, when it diverged
+
+    @property
+    def diverged(self):
+        return bool(self.failure)
+
+
+@dataclass
+class Iteration:
+    """One identification-and-control iteration about nominal trajectories (Sections 6-7)."""
+
+    index: int
+    reference: np.ndarray
+    data: PerturbationData
+    identification: PeriodicIdentification
+    controller: repetitive.RepetitiveController
+    stability: object              # ehlib.lifted.LiftedStability
+    runs: list = field(default_factory=list)
+
+    @property
+    def nominal_error(self):
+        """r - x_nom about which this iteration works."""
+        return self.reference - self.data.x_nom
+
+    @property
+    def best(self):
+        """The run whose full-reference RMS error on the rig is smallest (diverged runs excluded)."""
+        ok = [run for run in self.runs if not run.diverged]
+        if not ok:
+            raise ValueError("runs: every scaling diverged on the rig")
+        return min(ok, key=lambda run: run.full_metrics["rms"])
+
+    def run(self, scaling):
+        for r in self.runs:
+            if abs(r.scaling - scaling) < 1e-12:
+                return r
+        raise ValueError(f"scaling: no run at {scaling}")
+
+    def table(self):
+        """One row a scaling: perturbed and full-reference errors on the rig and the model."""
+        return pd.DataFrame([{
+            "scaling": r.scaling,
+            "perturbed rms (rig)": r.perturbed_metrics["rms"],
+            "perturbed rms (model)": r.simulated_metrics["rms"],
+            "full max (rig)": r.full_metrics["max"],
+            "full rms (rig)": r.full_metrics["rms"],
+            "feedforward cycles": r.feedforward_cycles} for r in self.runs]).set_index("scaling")
+
+
+def _diverged():
+    return {k: float("nan") for k in ("max", "rms", "max_mean", "rms_mean", "nonrepeatable_rms")}
+
+
+def run_scaled(rig, iteration, scaling, cycles=150, average=10, settle_cycles=30, force=False):
+    """Run the iteration's controller and feedforward on the rig for one scaling s.
+
+    The rig is brought to the periodic steady state of the nominal input, then the feedforward
+    and the online repetitive controller are switched on for ``cycles`` periods.
+    """
+    from . import lifted
+
+    lifted.require_stable(iteration.controller, force=force)
+    data = iteration.data
+    N = data.period
+    r_delta = scaling * iteration.nominal_error
+    ff, ff_run = repetitive.feedforward(iteration.identification.periodic, r_delta,
+                                        controller=iteration.controller)
+    rig.reset()
+    rig.advance(np.tile(data.in_nom, settle_cycles))
+    plant = repetitive.rig_deviation_plant(rig, data.in_nom, data.x_nom)
+    try:
+        loop = repetitive.run_repetitive(plant, iteration.controller, r_delta, cycles,
+                                         feedforward=ff)
+    except (ValueError, RuntimeError) as exc:
+        # the loop drove the rig out of its range: the design works on the model, not on the rig
+        return ScaledRun(scaling=float(scaling), r_delta=r_delta, feedforward=ff,
+                         simulated_output=ff_run.output[-1].copy(),
+                         simulated_metrics=repetitive.tracking_metrics(ff_run.error, 1),
+                         feedforward_cycles=ff_run.cycles_total, loop=None,
+                         perturbed_metrics=_diverged(), full_metrics=_diverged(),
+                         in_new=data.in_nom.copy(), x_new=data.x_nom.copy(), failure=str(exc))
+    tail = slice(cycles - average, cycles)
+    full_error = iteration.reference - (data.x_nom + loop.output)
+    return ScaledRun(
+        scaling=float(scaling), r_delta=r_delta, feedforward=ff,
+        simulated_output=ff_run.output[-1].copy(),
+        simulated_metrics=repetitive.tracking_metrics(ff_run.error, 1),
+        feedforward_cycles=ff_run.cycles_total, loop=loop,
+        perturbed_metrics=repetitive.tracking_metrics(loop.error, average),
+        full_metrics=repetitive.tracking_metrics(full_error, average),
+        in_new=data.in_nom + loop.input[tail].mean(axis=0),
+        x_new=data.x_nom + loop.output[tail].mean(axis=0))
+
+
+def run_iteration(index, in_nom, reference, delay, excitation, seed, scalings=(0.25, 0.5, 0.75, 1.0),
+                  m_cycle=100, order=18, nb=None, window=0, cycles=150, params=None, force=False,
+                  scheduling="output"):
+    """Identification about ``in_nom``, periodic design, lifted check, runs for each scaling."""
+    from . import lifted
+
+    rig_seed, excitation_seed = _seeds(seed, 2)
+    rig = Rig(seed=rig_seed, params=params)
+    data = perturbation_experiment(rig, in_nom, excitation, m_cycle, seed=excitation_seed)
+    fit = identify_periodic(data, delay, order=order, nb=nb, window=window)
+    controller = repetitive.RepetitiveController(fit.periodic, scheduling=scheduling)
+    stability = lifted.lifted_stability(controller)
+    it = Iteration(index=index, reference=np.asarray(reference, float), data=data,
+                   identification=fit, controller=controller, stability=stability)
+    for s in scalings:
+        it.runs.append(run_scaled(rig, it, s, cycles=cycles, force=force))
+    return it
+
+
+@dataclass
+class Reproduction:
+    """The baseline and the successive iterations on the 11.4 mm profile (Table 1)."""
+
+    baseline: Baseline
+    iterations: list
+    settings: dict
+
+    @property
+    def nominal(self):
+        return self.baseline.case(11.4)
+
+    def table1(self):
+        """stage, max_error_um, rms_error_um, spectral_radius, scaling (full reference r - x_am)."""
+        c = self.nominal
+        rows = [{"stage": "nominal", "max_error_um": c.metrics["max"] * 1e6,
+                 "rms_error_um": c.metrics["rms"] * 1e6, "spectral_radius": float("nan"),
+                 "scaling": float("nan")}]
+        for it in self.iterations:
+            best = it.best
+            rows.append({"stage": f"iteration {it.index}",
+                         "max_error_um": best.full_metrics["max"] * 1e6,
+                         "rms_error_um": best.full_metrics["rms"] * 1e6,
+                         "spectral_radius": it.stability.spectral_radius,
+                         "scaling": best.scaling})
+        return pd.DataFrame(rows)
+
+
+#: Excitation amplitude of iteration k (paper: 300 micron, then 100 micron).
+EXCITATIONS = (300e-6, 100e-6)
+
+
+def reproduce(seed=0, iterations=2, order=18, nb=None, window=0, scalings=(0.25, 0.5, 0.75, 1.0),
+              scheduling="output", progress=None, params=None):
+    """Baseline and ``iterations`` successive iterations (Sections 3, 6, 7); a :class:`Reproduction`.
+
+    Iteration k is excited with ``EXCITATIONS[k-1]`` (the last value for later iterations); its
+    nominal input is the previous iteration's best run (the baseline's steady state for k = 1).
+    ``progress`` is an optional callable receiving one line of text per stage.
+    """
+    say = progress or (lambda text: None)
+    base_seed, *it_seeds = _seeds(seed, iterations + 1)
+    baseline = run_baseline(seed=base_seed, amplitudes_mm=(11.4,), params=params)
+    case = baseline.case(11.4)
+    say(f"nominal: max {case.metrics['max'] * 1e6:.0f} um, rms {case.metrics['rms'] * 1e6:.0f} um")
+    in_nom = case.in_nom
+    done = []
+    for k in range(1, iterations + 1):
+        amp = EXCITATIONS[min(k, len(EXCITATIONS)) - 1]
+        it = run_iteration(k, in_nom, case.reference, baseline.model.delay, amp, it_seeds[k - 1],
+                           scalings=scalings, order=order, nb=nb, window=window,
+                           scheduling=scheduling, params=params)
+        done.append(it)
+        best = it.best
+        say(f"iteration {k}: rho {it.stability.spectral_radius:.3f}, best s {best.scaling:.2f}: "
+            f"max {best.full_metrics['max'] * 1e6:.0f} um, rms {best.full_metrics['rms'] * 1e6:.0f} um")
+        in_nom = best.in_new
+    settings = dict(seed=seed, order=order, nb=order if nb is None else nb, window=window,
+                    scalings=tuple(scalings), scheduling=scheduling)
+    return Reproduction(baseline=baseline, iterations=done, settings=settings)

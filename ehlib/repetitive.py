@@ -10,11 +10,22 @@ trajectories::
 so ``w(k) = sum_l M_s(k),l e(k + L - l)``. ``e = r_delta - delta_x`` is the tracking error of the
 perturbed output, the total input is ``in_xam = in_nom + delta_in_ff + u_rep``.
 
-Scheduling (which point's coefficients act on which sample): the correction ``w(k)`` for the
-input sample k is built with the inverse ``M_j`` of the point ``j = (k + d) mod N``, the first
-output sample that u(k) moves (the model of point j predicts the output at j). The time-invariant
-controller is the special case of a periodic model whose points are all equal; there is one code
-path for both.
+Scheduling (which point's coefficients act on which sample). Write the inverse of one point as
+``q^L M_j = A_j(q^-1) B_j(q) q^d / b_j``: a filter A on the error, then the reversed B. In a
+periodic system each coefficient belongs to an output sample: A_t and B_t are the coefficients
+of the model that predicts the output at the point t. The default ``scheduling="output"`` applies
+each coefficient at its own point::
+
+    v(t)  = sum_i A_i(t) e(t - i)                        (A of the output point t)
+    w(k)  = sum_l B_l(k + d + l) v(k + d + l) / b(k + d + l)   (u(k) moves y(k+d+l) through B_l there)
+
+the time-varying counterpart of ZPETC (``w = B^T A e / b`` in lifted form). The paper-literal
+alternative, ``scheduling="input"``, builds the correction for the input sample k with the whole
+inverse M_j of the single point j = (k + d) mod N, the first output sample u(k) moves. Both reduce
+to eq. (15) exactly for a time-invariant model, and both are written as one weight vector per
+phase, ``w(k) = sum_l W[k mod N, l] e(k + L - l)``, which the loop and the lifted stability test
+use. The time-invariant controller is the special case of a periodic model whose points are all
+equal; there is one code path for both.
 
 Causality: u_rep(k) needs e up to k - N + L + 4 (Q reaches 4 samples ahead), so a whole block of
 ``N - L - 4`` inputs can be computed before the block runs. :func:`run_repetitive` runs the loop
@@ -65,11 +76,13 @@ class RepetitiveController:
     """Gain-scheduled periodic repetitive controller of eq. (15) for a periodic ARX model.
 
     ``model`` is a :class:`~ehlib.ident.PeriodicARXModel` (or an :class:`~ehlib.ident.ARXModel`
-    together with ``period``, for the time-invariant controller). Attributes: ``M`` (N, na+nb+1),
-    ``L``, ``b`` (N,), ``q`` (the Q taps), ``horizon`` (inputs computable ahead).
+    together with ``period``, for the time-invariant controller); ``scheduling`` is ``"output"``
+    or ``"input"`` (module docstring). Attributes: ``M`` (N, na+nb+1) the per-point inverses of
+    eq. (15), ``W`` the weights applied at each phase, ``L``, ``b`` (N,), ``q`` (the Q taps),
+    ``horizon`` (inputs computable ahead).
     """
 
-    def __init__(self, model, period=None, q_order=4):
+    def __init__(self, model, period=None, q_order=4, scheduling="output"):
         if isinstance(model, ARXModel):
             if period is None:
                 raise ValueError("period: needed with a time-invariant model")
@@ -88,15 +101,30 @@ class RepetitiveController:
         if self.horizon < 1:
             raise ValueError(f"model: L = {self.L} plus the Q filter's reach {self.q_half} leaves "
                              f"no causal horizon within the period N = {self.N}")
-        # the point whose inverse builds the correction for input sample k
-        self.schedule = (np.arange(self.N) + model.delay) % self.N
+        if scheduling not in ("output", "input"):
+            raise ValueError(f"scheduling: expected 'output' or 'input', got {scheduling!r}")
+        self.scheduling = scheduling
+        self.W = self._weights()
+
+    def _weights(self):
+        """W[k, l]: weight of e(k + L - l) in the correction w(k), for each phase k of the period."""
+        N, m = self.N, self.model
+        if self.scheduling == "input":
+            return self.M[(np.arange(N) + m.delay) % N].copy()
+        W = np.zeros_like(self.M)
+        for k in range(N):
+            for l in range(m.nb + 1):
+                t = (k + m.delay + l) % N
+                # e(t_abs - i) = e(k + L - (nb - l + i)) with t_abs = k + d + l
+                W[k, m.nb - l:m.nb - l + m.na + 1] += m.B[t, l] * m.A[t] / self.b[t]
+        return W
 
     def corrections(self, e, k_from, k_to):
-        """w(k) = sum_l M_s(k),l e(k + L - l) for k in [k_from, k_to); e before 0 is zero."""
+        """w(k) = sum_l W[k mod N, l] e(k + L - l) for k in [k_from, k_to); e before 0 is zero."""
         k = np.arange(k_from, k_to)
         idx = k[:, None] + self.L - np.arange(self.M.shape[1])[None, :]
         vals = np.where(idx >= 0, e[np.clip(idx, 0, None)], 0.0)
-        return np.einsum("kl,kl->k", self.M[self.schedule[k % self.N]], vals)
+        return np.einsum("kl,kl->k", self.W[k % self.N], vals)
 
     def inputs(self, u_rep, w, k_from, k_to):
         """u_rep(k) = sum_i q_i [u_rep + w](k - N + i) for k in [k_from, k_to) (before 0: zero)."""

@@ -1,0 +1,108 @@
+"""Stability of the periodic repetitive control loop on the lifted system, eq. (16).
+
+The closed loop of a periodic ARX plant and the repetitive controller of eq. (15) (with its
+N-sample memory, the zero-phase Q filter and the scheduling of the inverses M_j) is a linear
+periodic system. Its state at sample k, before u(k) is computed, holds the past inputs and
+outputs the loop still needs::
+
+    x_k = [ u(k-1), ..., u(k-n_u),  y(k-1), ..., y(k-n_y) ]
+    n_u = max(N + h, d + nb),   n_y = max(N + h + na - d, na),   h = half-width of Q
+
+(u the repetitive input, y the output deviation; the reference and the feedforward do not enter
+the homogeneous loop, e = -y). One sample maps x_{k+1} = Phi_k x_k; the product of the N maps
+over a period is the monodromy matrix, the system matrix of the lifted (time-invariant) loop,
+and the loop is stable if and only if its spectral radius is below one, eq. (16). For
+N = 200 and order 18 the state has about 420 entries; the maps are applied as row operations and
+the eigenvalues come from one dense solve.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class LiftedStability:
+    """Spectral radius of the lifted closed loop and its dominant eigenvalues."""
+
+    spectral_radius: float
+    dominant: np.ndarray        # the largest eigenvalues by modulus (at most 6)
+    n_states: int
+
+    @property
+    def stable(self):
+        return self.spectral_radius < 1.0
+
+
+def _sizes(controller, plant):
+    h = controller.q_half
+    n_u = max(controller.N + h, plant.delay + plant.nb)
+    n_y = max(controller.N + h + plant.na - plant.delay, plant.na)
+    return n_u, n_y
+
+
+def monodromy(controller, plant=None):
+    """The monodromy matrix over one period (starting at the point j = 0) of the closed loop.
+
+    ``controller`` is an :class:`ehlib.repetitive.RepetitiveController`, ``plant`` a
+    :class:`ehlib.ident.PeriodicARXModel` (default: the controller's own model, as in the
+    paper's simulation check; pass another model to check the loop on a different plant).
+    """
+    plant = controller.model if plant is None else plant
+    N = controller.N
+    if plant.period != N:
+        raise ValueError(f"plant: period {plant.period} differs from the controller's {N}")
+    n_u, n_y = _sizes(controller, plant)
+    dim = n_u + n_y
+    h, L, W = controller.q_half, controller.L, controller.W
+    q = controller.q                                   # q[i + h] multiplies index k - N + i
+    X = np.eye(dim)
+    for k in range(N):
+        row_u = np.zeros(dim)
+        for i in range(-h, h + 1):
+            row_u[N - i - 1] += q[i + h]               # u(k - N + i)
+            phase = (k - N + i) % N
+            for l in range(W.shape[1]):
+                m = N - i - L + l                      # e(k - N + i + L - l) = -y(k - m)
+                row_u[n_u + m - 1] -= q[i + h] * W[phase, l]
+        j = k % N
+        row_y = np.zeros(dim)
+        for i in range(1, plant.na + 1):
+            row_y[n_u + i - 1] -= plant.A[j, i]
+        for i in range(plant.nb + 1):
+            lag = plant.delay + i
+            if lag == 0:
+                row_y += plant.B[j, i] * row_u
+            else:
+                row_y[lag - 1] += plant.B[j, i]
+        new_u = row_u @ X
+        new_y = row_y @ X
+        X[1:n_u] = X[0:n_u - 1].copy()
+        X[0] = new_u
+        X[n_u + 1:] = X[n_u:dim - 1].copy()
+        X[n_u] = new_y
+    return X
+
+
+def lifted_stability(controller, plant=None, n_dominant=6):
+    """Spectral radius rho(A_CL) of eq. (16) and the dominant eigenvalues of the lifted loop."""
+    X = monodromy(controller, plant)
+    eig = np.linalg.eigvals(X)
+    order = np.argsort(-np.abs(eig))
+    return LiftedStability(spectral_radius=float(np.abs(eig[order[0]])),
+                           dominant=eig[order[:n_dominant]], n_states=X.shape[0])
+
+
+def require_stable(controller, plant=None, force=False):
+    """Raise ``ValueError`` unless the lifted loop is stable (``force=True`` only warns)."""
+    result = lifted_stability(controller, plant)
+    if not result.stable:
+        message = (f"controller: the lifted closed loop has spectral radius "
+                   f"{result.spectral_radius:.4f} >= 1 (eq. 16); the design is unstable and is "
+                   f"not run on the rig unless forced")
+        if not force:
+            raise ValueError(message)
+        import warnings
+        warnings.warn(message, RuntimeWarning, stacklevel=2)
+    return result
