@@ -235,3 +235,57 @@ def periodic_coefficients(model, axes=None):
     axes[2].set_ylabel("$B_j(1)/A_j(1)$")
     axes[2].set_xlabel("point of the period $j$")
     return axes
+
+
+def iteration_result(run, axes=None):
+    """Figures 5 and 8: the perturbed reference and outputs (top), the perturbed inputs (bottom)."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 4.8), sharex=True)
+    j = np.arange(run.r_delta.size)
+    tail = slice(run.loop.n_cycles - 10, run.loop.n_cycles)
+    axes[0].plot(j, run.r_delta * UM, "k:", label="scaled perturbed reference")
+    axes[0].plot(j, run.simulated_output * UM, "k--", label="simulated perturbed output")
+    axes[0].plot(j, run.loop.output[tail].mean(axis=0) * UM, "k-", label="rig perturbed output")
+    axes[0].set_ylabel("$\\mu$m")
+    axes[0].legend(fontsize=7.5)
+    axes[1].plot(j, run.loop.input[tail].mean(axis=0) * UM, "k-", label="rig perturbed input")
+    axes[1].plot(j, run.feedforward * UM, "k:", label="perturbed feedforward input")
+    axes[1].plot(j, run.loop.repetitive[tail].mean(axis=0) * UM, "k--",
+                 label="perturbed repetitive input")
+    axes[1].set_ylabel("$\\mu$m")
+    axes[1].set_xlabel("point of the period $j$")
+    axes[1].legend(fontsize=7.5)
+    return axes
+
+
+def full_reference_errors(errors, labels, styles=(":", "--", "-"), ax=None):
+    """Figure 7: tracking errors r - x_am for the full reference, one curve per stage (microns)."""
+    import matplotlib.pyplot as plt
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.4))
+    for e, label, style in zip(errors, labels, styles):
+        ax.plot(np.arange(e.size), e * UM, "k" + style, label=label)
+    ax.set_ylabel("tracking error ($\\mu$m)")
+    ax.set_xlabel("point of the period $j$")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def scaling_rms(iterations, ax=None):
+    """Figure 9: RMS perturbed error against scaling; rig (markers) and simulation (lines)."""
+    import matplotlib.pyplot as plt
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.4))
+    markers, lines = ("o", "*", "s", "^"), (":", "--", "-.", "-")
+    for k, it in enumerate(iterations):
+        s = np.array([r.scaling for r in it.runs]) * 100
+        rig = np.array([r.perturbed_metrics["rms"] for r in it.runs]) * UM
+        sim = np.array([r.simulated_metrics["rms"] for r in it.runs]) * UM
+        ax.plot(s, rig, "k" + markers[k % 4], ls="none", ms=7,
+                label=f"rig: iteration {it.index}")
+        ax.plot(s, sim, "k" + lines[k % 4], label=f"simulation: iteration {it.index}")
+    ax.set_xlabel("scaling of the perturbed reference (%)")
+    ax.set_ylabel("RMS error ($\\mu$m)")
+    ax.legend(fontsize=8)
+    return ax

@@ -376,6 +376,24 @@ class Reproduction:
     def nominal(self):
         return self.baseline.case(11.4)
 
+    def full_errors(self):
+        """Repeatable full-reference errors r - x_am (N,) by stage: nominal, then each iteration."""
+        errors = [self.nominal.nominal_error]
+        errors += [it.reference - it.best.x_new for it in self.iterations]
+        return errors
+
+    def prediction_comparison(self, k):
+        """Figure 6 data: prediction-error statistics of iteration k's periodic model and of
+        iteration k-1's, both on iteration k's perturbation data."""
+        if not 2 <= k <= len(self.iterations):
+            raise ValueError(f"k: needs an iteration with a previous one (2..{len(self.iterations)})")
+        new, old = self.iterations[k - 1], self.iterations[k - 2]
+        d = new.data
+        stats = {label: ident.prediction_error_stats(m, d.delta_in, d.delta_x, d.period)
+                 for label, m in (("new periodic model", new.identification.periodic),
+                                  ("previous model", old.identification.periodic))}
+        return pd.concat(stats, axis=1)
+
     def table1(self):
         """stage, max_error_um, rms_error_um, spectral_radius, scaling (full reference r - x_am)."""
         c = self.nominal
