@@ -442,3 +442,22 @@ def reproduce(seed=0, iterations=2, order=18, nb=None, window=0, scalings=(0.25,
     settings = dict(seed=seed, order=order, nb=order if nb is None else nb, window=window,
                     scalings=tuple(scalings), scheduling=scheduling)
     return Reproduction(baseline=baseline, iterations=done, settings=settings)
+
+
+def table1_beside_paper(reproduction):
+    """Table 1 of the reproduction with the paper's values beside it (microns)."""
+    from . import paper
+
+    ours = reproduction.table1()
+    cases = {"nominal": "nominal 11.4 mm", "iteration 1": "after 1st", "iteration 2": "after 2nd"}
+    rows = []
+    for row in ours.itertuples():
+        case = cases.get(row.stage)
+        rows.append({"stage": row.stage,
+                     "max error (um)": round(row.max_error_um),
+                     "paper max (um)": paper.value("max_error", case) if case else float("nan"),
+                     "RMS error (um)": round(row.rms_error_um),
+                     "paper RMS (um)": paper.value("rms_error", case) if case else float("nan"),
+                     "spectral radius": round(row.spectral_radius, 3),
+                     "scaling": row.scaling})
+    return pd.DataFrame(rows).set_index("stage")
