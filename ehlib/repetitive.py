@@ -242,11 +242,10 @@ def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
     """Feedforward input by offline simulation of the repetitive controller on ``model``.
 
     Runs the controller for ``model`` (or the given ``controller``) on the model itself with the
-    perturbed reference, in chunks of 20 cycles, until the input changes by less than ``tol``
-    times its peak from one cycle to the next (or ``max_cycles``). Returns
-    ``(delta_in_ff, result)`` with the converged one-period input and the :class:`LoopResult`
-    of the last chunk (its ``n_cycles`` attribute says how many were run in all via
-    ``result.cycles_total``).
+    perturbed reference for 20, 40, 80, ... cycles (each run from rest) until the input changes by
+    less than ``tol`` times its peak from one cycle to the next, or ``max_cycles`` is reached.
+    Returns ``(delta_in_ff, result)``: the converged one-period input and the :class:`LoopResult`
+    of the last run, with two added attributes, ``cycles_total`` (its length) and ``converged``.
     """
     period = r_delta.size
     controller = RepetitiveController(model, period=period) if controller is None else controller

@@ -12,7 +12,8 @@ One sample k of the loop (sample time T = 0.5 ms)::
     physics  integrated over [kT, (k+1)T) with v3m(k) held and supply pressure p_s(k),
              by ``substeps`` classical RK4 steps (:mod:`ehlib.hydraulics`)
 
-so ``x_am(k)`` depends on ``in_xam`` up to ``k - 1`` (delay d = 1 of eq. 3). The supply pressure
+so ``x_am(k)`` depends on ``in_xam`` up to ``k - 1`` at the latest; with the strictly proper
+H-infinity controller the first sample that moves it is ``k - 2`` (delay d = 2 of eq. 3). The supply pressure
 varies as ``p_s(k) = p_s0 (1 + drift(k) + ripple(k))``: a first-order (Ornstein-Uhlenbeck) drift and
 the pump ripple at a frequency not synchronous with the cam, both drawn from the rig's seed.
 

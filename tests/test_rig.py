@@ -160,3 +160,10 @@ def test_compiled_and_plain_python_give_the_same_run():
     plain = np.array(json.loads(out.stdout))
     compiled = ehlib.Rig(seed=7).run(np.tile(cam.reference(8e-3), 2))
     np.testing.assert_allclose(plain, compiled, atol=1e-9)
+
+
+def test_saved_cam_profile_is_the_generated_one():
+    np.testing.assert_allclose(cam.load_profile() * 11.4e-3, cam.reference(11.4e-3), atol=1e-12)
+    r = cam.reference(11.4e-3)
+    _, a = cam.derivatives(r)
+    assert np.argmax(r) == 80 and np.argmax(np.abs(a)) == 80
