@@ -9,15 +9,28 @@ NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 NBEXEC := $(BIN)/jupyter nbconvert --to notebook --execute --inplace \
           --ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3
 
-.PHONY: env book execute html test unit nbval book-check clean
+MATHJAX := $(VENV)/book-static/mathjax/tex-chtml.js
 
-env: $(STAMP)
+.PHONY: env book execute html test unit nbval book-check browser chromium clean
+
+env: $(STAMP) $(MATHJAX)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[book,test]"
 	touch $(STAMP)
+
+# MathJax served by the book itself (pages typeset offline); skipped with a note without npm
+$(MATHJAX): | $(STAMP)
+	@if command -v npm >/dev/null 2>&1; then \
+	  rm -rf $(VENV)/mathjax-npm && mkdir -p $(VENV)/mathjax-npm && \
+	  npm install --silent --no-audit --no-fund --prefix $(VENV)/mathjax-npm mathjax@3 && \
+	  mkdir -p $(VENV)/book-static/mathjax/output/chtml/fonts && \
+	  cp $(VENV)/mathjax-npm/node_modules/mathjax/es5/tex-chtml.js $(VENV)/book-static/mathjax/ && \
+	  cp -r $(VENV)/mathjax-npm/node_modules/mathjax/es5/output/chtml/fonts/woff-v2 \
+	        $(VENV)/book-static/mathjax/output/chtml/fonts/; \
+	else echo "npm not found: the book will load MathJax from its CDN"; fi
 
 # The main job: re-execute every notebook in place, then build the book from those outputs.
 book: execute html
@@ -28,8 +41,9 @@ execute: env
 html: env
 	$(BIN)/jupyter-book build . -q
 
-# Every test: unit tests, nbval over the committed notebooks, and a strict book build.
-test: unit nbval book-check
+# Every test: unit tests, nbval over the committed notebooks, a strict book build, and the
+# rendered pages opened in headless Chromium (Debian's package, installed here when missing).
+test: unit nbval book-check browser
 
 unit: env
 	$(BIN)/python -m pytest tests -q
@@ -39,6 +53,14 @@ nbval: env
 
 book-check: env
 	$(BIN)/jupyter-book build . -W -n --keep-going -q
+
+browser: book-check chromium
+	$(BIN)/python -m pytest -q -p no:cacheprovider tests/book_in_browser.py
+
+chromium:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  echo "installing Debian's chromium for the browser test"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
 clean:
 	rm -rf _build

@@ -33,8 +33,18 @@ launch_buttons:
   thebe: false
 
 sphinx:
+  local_extensions:
+    book_assets: book/_ext
   config:
-    numfig: false
+    html_context:
+      default_mode: light
+    # captions carry the paper's own numbering ("Figure 4.", "Table 1."); Sphinx's automatic
+    # figure numbers would not match it, so they are formatted away
+    numfig: true
+    numfig_format:
+      figure: "%.0s"
+      table: "%.0s"
+      code-block: "%.0s"
     bibtex_reference_style: author_year
     bibtex_default_style: plain
     nb_merge_streams: true

@@ -18,4 +18,5 @@ dependencies:
   - pytest>=7.0
   - nbval>=0.10
   - hypothesis>=6.0
+  - playwright>=1.40
   - pip
