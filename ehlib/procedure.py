@@ -269,6 +269,7 @@ class Iteration:
     controller: repetitive.RepetitiveController
     stability: object              # ehlib.lifted.LiftedStability
     runs: list = field(default_factory=list)
+    design: str = "periodic"       # which model the controller and feedforward come from
 
     @property
     def nominal_error(self):
@@ -316,7 +317,7 @@ def run_scaled(rig, iteration, scaling, cycles=150, average=10, settle_cycles=30
     data = iteration.data
     N = data.period
     r_delta = scaling * iteration.nominal_error
-    ff, ff_run = repetitive.feedforward(iteration.identification.periodic, r_delta,
+    ff, ff_run = repetitive.feedforward(iteration.controller.model, r_delta,
                                         controller=iteration.controller)
     rig.reset()
     rig.advance(np.tile(data.in_nom, settle_cycles))
@@ -345,20 +346,35 @@ def run_scaled(rig, iteration, scaling, cycles=150, average=10, settle_cycles=30
         x_new=data.x_nom + loop.output[tail].mean(axis=0))
 
 
+DESIGNS = ("periodic", "lti", "averaged")
+
+
 def run_iteration(index, in_nom, reference, delay, excitation, seed, scalings=(0.25, 0.5, 0.75, 1.0),
                   m_cycle=100, order=18, nb=None, window=0, cycles=150, params=None, force=False,
-                  scheduling="output"):
-    """Identification about ``in_nom``, periodic design, lifted check, runs for each scaling."""
+                  scheduling="output", design="periodic"):
+    """Identification about ``in_nom``, design, lifted check, runs for each scaling.
+
+    ``design`` chooses the model the controller and the feedforward are built from: the
+    ``"periodic"`` model (the paper), the ``"lti"`` model identified on the same perturbation data
+    (a time-invariant design about the current nominal), or the periodic model ``"averaged"``
+    over the period (the periodic identification without gain scheduling).
+    """
+    if design not in DESIGNS:
+        raise ValueError(f"design: expected one of {DESIGNS}, got {design!r}")
     from . import lifted
 
     rig_seed, excitation_seed = _seeds(seed, 2)
     rig = Rig(seed=rig_seed, params=params)
     data = perturbation_experiment(rig, in_nom, excitation, m_cycle, seed=excitation_seed)
     fit = identify_periodic(data, delay, order=order, nb=nb, window=window)
-    controller = repetitive.RepetitiveController(fit.periodic, scheduling=scheduling)
+    if design == "periodic":
+        controller = repetitive.RepetitiveController(fit.periodic, scheduling=scheduling)
+    else:
+        model = fit.lti if design == "lti" else fit.periodic.mean_model()
+        controller = repetitive.RepetitiveController(model, period=data.period)
     stability = lifted.lifted_stability(controller)
     it = Iteration(index=index, reference=np.asarray(reference, float), data=data,
-                   identification=fit, controller=controller, stability=stability)
+                   identification=fit, controller=controller, stability=stability, design=design)
     for s in scalings:
         it.runs.append(run_scaled(rig, it, s, cycles=cycles, force=force))
     return it
@@ -415,12 +431,14 @@ EXCITATIONS = (300e-6, 100e-6)
 
 
 def reproduce(seed=0, iterations=2, order=18, nb=None, window=0, scalings=(0.25, 0.5, 0.75, 1.0),
-              scheduling="output", progress=None, params=None):
+              scheduling="output", progress=None, params=None, design="periodic", cycles=150,
+              stop_gain=None):
     """Baseline and ``iterations`` successive iterations (Sections 3, 6, 7); a :class:`Reproduction`.
 
     Iteration k is excited with ``EXCITATIONS[k-1]`` (the last value for later iterations); its
     nominal input is the previous iteration's best run (the baseline's steady state for k = 1).
-    ``progress`` is an optional callable receiving one line of text per stage.
+    With ``stop_gain`` (e.g. 0.05) the iterations stop early once two in a row lower the RMS error
+    by less than that fraction. ``progress`` is an optional callable receiving a line per stage.
     """
     say = progress or (lambda text: None)
     base_seed, *it_seeds = _seeds(seed, iterations + 1)
@@ -433,14 +451,19 @@ def reproduce(seed=0, iterations=2, order=18, nb=None, window=0, scalings=(0.25,
         amp = EXCITATIONS[min(k, len(EXCITATIONS)) - 1]
         it = run_iteration(k, in_nom, case.reference, baseline.model.delay, amp, it_seeds[k - 1],
                            scalings=scalings, order=order, nb=nb, window=window,
-                           scheduling=scheduling, params=params)
+                           scheduling=scheduling, params=params, design=design, cycles=cycles)
         done.append(it)
         best = it.best
         say(f"iteration {k}: rho {it.stability.spectral_radius:.3f}, best s {best.scaling:.2f}: "
             f"max {best.full_metrics['max'] * 1e6:.0f} um, rms {best.full_metrics['rms'] * 1e6:.0f} um")
         in_nom = best.in_new
+        if stop_gain is not None and len(done) >= 3:
+            rms = [case.metrics["rms"]] + [d.best.full_metrics["rms"] for d in done]
+            gains = [1 - rms[i + 1] / rms[i] for i in range(len(rms) - 1)]
+            if gains[-1] < stop_gain and gains[-2] < stop_gain:
+                break
     settings = dict(seed=seed, order=order, nb=order if nb is None else nb, window=window,
-                    scalings=tuple(scalings), scheduling=scheduling)
+                    scalings=tuple(scalings), scheduling=scheduling, design=design)
     return Reproduction(baseline=baseline, iterations=done, settings=settings)
 
 
@@ -461,3 +484,13 @@ def table1_beside_paper(reproduction):
                      "spectral radius": round(row.spectral_radius, 3),
                      "scaling": row.scaling})
     return pd.DataFrame(rows).set_index("stage")
+
+
+def seed_statistics(seeds, **kwargs):
+    """Table 1 over several seeds: one row per (seed, stage), from :func:`reproduce` (kwargs)."""
+    frames = []
+    for seed in seeds:
+        t = reproduce(seed=seed, **kwargs).table1()
+        t.insert(0, "seed", seed)
+        frames.append(t)
+    return pd.concat(frames, ignore_index=True)

@@ -5,7 +5,7 @@ import pytest
 import ehlib
 from ehlib import cam, ident, lifted, paper, repetitive as rc
 from ehlib.params import load_rig_parameters
-from ehlib.procedure import perturbation_experiment
+from ehlib.procedure import perturbation_experiment, run_iteration
 
 A = np.array([1.0, -0.5])
 B = np.array([0.5, 0.2])
@@ -63,6 +63,8 @@ CASES = [
     ("perturbation: NaN nominal", lambda: perturbation_experiment(
         ehlib.Rig(seed=0), np.full(200, np.nan)), "in_nom"),
     ("paper: unknown quantity", lambda: paper.reported("speed"), "quantity"),
+    ("iteration: design", lambda: run_iteration(1, np.zeros(200), np.zeros(200), 2, 1e-4, 0,
+                                                design="other"), "design"),
 ]
 
 
