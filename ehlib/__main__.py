@@ -45,7 +45,9 @@ def _reproduce(args):
     t0 = time.perf_counter()
     print(f"reproduce: seed {args.seed}, {args.iterations} iterations, order {args.order}", flush=True)
     rep = reproduce(seed=args.seed, iterations=args.iterations, order=args.order, nb=args.nb,
-                    window=args.window, progress=lambda line: print("  " + line, flush=True))
+                    window=args.window, design=args.design, stop_gain=args.stop_gain,
+                    scalings=tuple(args.scalings),
+                    progress=lambda line: print("  " + line, flush=True))
     table = rep.table1().round(3)
     table.to_csv(out / "table1.csv", index=False)
     plots.style()
@@ -85,6 +87,12 @@ def main(argv=None):
     rep.add_argument("--nb", type=int, default=None, help="numerator order (default: --order)")
     rep.add_argument("--window", type=int, default=0,
                      help="pool the points j-w..j+w in each fit (0: eq. 13 as in the paper)")
+    rep.add_argument("--design", default="periodic", choices=("periodic", "lti", "averaged"),
+                     help="model the controller is built from (ablations of Section 8)")
+    rep.add_argument("--scalings", type=float, nargs="+", default=[0.25, 0.5, 0.75, 1.0],
+                     help="scalings s of the perturbed reference tried in each iteration")
+    rep.add_argument("--stop-gain", type=float, default=None,
+                     help="stop once two iterations in a row gain less than this RMS fraction")
     rep.set_defaults(func=_reproduce)
     args = parser.parse_args(argv)
     return args.func(args)

@@ -289,3 +289,23 @@ def scaling_rms(iterations, ax=None):
     ax.set_ylabel("RMS error ($\\mu$m)")
     ax.legend(fontsize=8)
     return ax
+
+
+def error_by_iteration(reproductions, floor=None, axes=None):
+    """Full-reference max and RMS error against iteration, one line per labelled reproduction."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    for label, rep in reproductions.items():
+        t = rep.table1()
+        k = np.arange(len(t))
+        axes[0].plot(k, t["max_error_um"], "o-", ms=4, label=label)
+        axes[1].plot(k, t["rms_error_um"], "o-", ms=4, label=label)
+    if floor is not None:
+        axes[1].axhline(floor * UM, color="gray", ls="--", lw=1, label="non-repeatable floor")
+    axes[0].set_ylabel("max error ($\\mu$m)")
+    axes[1].set_ylabel("RMS error ($\\mu$m)")
+    for ax in axes:
+        ax.set_xlabel("iteration (0: nominal)")
+    axes[1].legend(fontsize=7.5)
+    return axes

@@ -494,3 +494,27 @@ def seed_statistics(seeds, **kwargs):
         t.insert(0, "seed", seed)
         frames.append(t)
     return pd.concat(frames, ignore_index=True)
+
+
+def progress_table(reproductions):
+    """Full-reference max/RMS error by iteration for several labelled reproductions (microns).
+
+    ``reproductions`` maps a label to a :class:`Reproduction`; one row per label, with the
+    errors of each stage, the best stage and the number of iterations run.
+    """
+    rows = []
+    for label, rep in reproductions.items():
+        t = rep.table1()
+        best = t.iloc[int(np.argmin(t["rms_error_um"].to_numpy()))]
+        rows.append({"design": label, "iterations run": len(rep.iterations),
+                     "RMS by stage (um)": " > ".join(f"{v:.0f}" for v in t["rms_error_um"]),
+                     "max by stage (um)": " > ".join(f"{v:.0f}" for v in t["max_error_um"]),
+                     "best stage": best["stage"], "best max (um)": round(best["max_error_um"]),
+                     "best RMS (um)": round(best["rms_error_um"])})
+    return pd.DataFrame(rows).set_index("design")
+
+
+def seed_summary(stats):
+    """Mean and standard deviation over seeds of Table 1 (from :func:`seed_statistics`)."""
+    grouped = stats.groupby("stage", sort=False)[["max_error_um", "rms_error_um"]]
+    return grouped.agg(["mean", "std", "min", "max"]).round(1)
