@@ -7,7 +7,8 @@ STAMP  := $(VENV)/.installed-stamp
 NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 # executed notebooks: one kernel at a time, a generous per-cell limit
 NBEXEC := $(BIN)/jupyter nbconvert --to notebook --execute --inplace \
-          --ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3
+          --ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3 \
+          --ExecutePreprocessor.record_timing=False
 
 MATHJAX := $(VENV)/book-static/mathjax/tex-chtml.js
 
