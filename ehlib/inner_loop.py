@@ -48,12 +48,6 @@ def linearize(params=None, state=None, v3m=0.0, p_s=None):
     return control.ss(jac, b_in.reshape(-1, 1), c, [[0.0]])
 
 
-def analog_plant_tf(params=None):
-    """P_o'(s) of eq. (1) as a ``control.TransferFunction`` (minimal realisation)."""
-    sys = control.minreal(linearize(params), verbose=False)
-    return control.ss2tf(sys)
-
-
 def _weights(w):
     s = control.tf("s")
     w1 = (s / w["M1"] + w["wb"]) / (s + w["wb"] * w["A1"])

@@ -284,12 +284,6 @@ class Iteration:
             raise ValueError("runs: every scaling diverged on the rig")
         return min(ok, key=lambda run: run.full_metrics["rms"])
 
-    def run(self, scaling):
-        for r in self.runs:
-            if abs(r.scaling - scaling) < 1e-12:
-                return r
-        raise ValueError(f"scaling: no run at {scaling}")
-
     def table(self):
         """One row a scaling: perturbed and full-reference errors on the rig and the model."""
         return pd.DataFrame([{

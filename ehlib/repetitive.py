@@ -72,6 +72,11 @@ def learning_gain(B, omega):
     return np.abs(z @ B) ** 2 / np.sum(np.abs(B)) ** 2
 
 
+def point_learning_gains(model, omega=0.0):
+    """Learning gain |B_j(e^jw)|^2 / b_j of every point's model at one frequency (rad/sample)."""
+    return np.array([learning_gain(model.B[j], [omega])[0] for j in range(model.period)])
+
+
 class RepetitiveController:
     """Gain-scheduled periodic repetitive controller of eq. (15) for a periodic ARX model.
 

@@ -69,10 +69,6 @@ def _loop(s, xi, in_xam, p_supply, noise, p, a_k, b_k, c_k, d_k, h, n_sub, resol
 
 _loop = jit(_loop)
 
-#: Columns of a physics record (``Rig`` keeps none; :func:`simulate` returns them).
-RECORD_NAMES = hydraulics.STATE_NAMES + ("v3m", "p_s")
-
-
 def _check_input(in_xam, limit):
     arr = np.asarray(in_xam, dtype=float)
     if arr.ndim != 1:
