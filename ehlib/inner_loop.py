@@ -19,13 +19,15 @@ span pressures in Pa and positions in m, and python-control 0.10's evaluation of
 from __future__ import annotations
 
 import functools
+import json
+import pathlib
 import warnings
 
 import control
 import numpy as np
 
 from . import hydraulics
-from .params import load_rig_parameters
+from .params import DATA_DIR, load_rig_parameters
 
 #: Mixed-sensitivity weights (continuous time, on the plant normalised to unit DC gain):
 #: W1 = (s/M1 + wb) / (s + wb*A1) on S (near-integral action, S bandwidth wb, peak M1),
@@ -96,6 +98,75 @@ def _design(param_items, weight_items):
     return k_d, float(gamma)
 
 
+#: The as-built inner controllers, one per rig variant (``scripts/store_inner_controllers.py``).
+CONTROLLER_FILE = DATA_DIR / "inner_controllers.json"
+CONTROLLER_FORMAT = 1
+
+
+def _design_key(params, weights):
+    """The parameters and weights an inner-loop design depends on, as two plain dicts."""
+    params = load_rig_parameters() if params is None else params
+    if weights is None:
+        weights = dict(HINF_WEIGHTS, wb=2 * np.pi * params["inner_loop_bandwidth"])
+    design_params = {k: float(v) for k, v in params.items() if k not in _NOT_IN_DESIGN}
+    return design_params, {k: float(v) for k, v in weights.items()}
+
+
+def synthesize_hinf_controller(params=None, weights=None):
+    """Design the inner-loop controller K(z) afresh: ``(K_d, gamma)``, see :func:`hinf_controller`.
+
+    The synthesis (Riccati equations through slycot, a balanced reduction, a discretisation) runs
+    on this machine's BLAS and LAPACK, so its last digits depend on the CPU; the rig itself runs
+    the stored result (:func:`stored_hinf_controller`), as hardware runs the controller that was
+    once designed and burnt into it.
+    """
+    design_params, weights = _design_key(params, weights)
+    return _design(tuple(sorted(design_params.items())), tuple(sorted(weights.items())))
+
+
+@functools.lru_cache(maxsize=1)
+def _stored_entries(path):
+    path = pathlib.Path(path)
+    if not path.is_file():
+        return ()
+    data = json.loads(path.read_text())
+    if not isinstance(data, dict) or data.get("format") != CONTROLLER_FORMAT:
+        raise ValueError(f"path: {path} is not an inner-controller file of format "
+                         f"{CONTROLLER_FORMAT}")
+    return tuple(data["controllers"])
+
+
+def _to_system(entry):
+    a = np.array(entry["A"], dtype=float)
+    b = np.array(entry["B"], dtype=float).reshape(-1, 1)
+    c = np.array(entry["C"], dtype=float).reshape(1, -1)
+    d = np.array([[float(entry["D"])]])
+    return control.ss(a, b, c, d, entry["dt"], inputs="e", outputs="v3m", name="K_hinf")
+
+
+def stored_hinf_controller(params=None, weights=None, path=None):
+    """The stored as-built controller ``(K_d, gamma)`` designed for exactly these parameters and
+    weights, or ``None`` when ``data/inner_controllers.json`` holds none for them (a rig whose
+    design parameters were changed by hand: it is designed afresh, see :func:`hinf_controller`).
+    The values are stored to the last bit (JSON floats round-trip exactly)."""
+    design_params, weights = _design_key(params, weights)
+    for entry in _stored_entries(str(path or CONTROLLER_FILE)):
+        if entry["design_parameters"] == design_params and entry["weights"] == weights:
+            return _to_system(entry), float(entry["gamma"])
+    return None
+
+
+def controller_entry(variant, params, weights=None):
+    """One entry of the controller file: the variant's design inputs and its synthesised K(z)."""
+    design_params, weights = _design_key(params, weights)
+    k_d, gamma = synthesize_hinf_controller(params, weights)
+    return {"variant": variant, "design_parameters": design_params, "weights": weights,
+            "gamma": gamma, "dt": float(k_d.dt),
+            "A": np.asarray(k_d.A, dtype=float).tolist(),
+            "B": np.asarray(k_d.B, dtype=float)[:, 0].tolist(),
+            "C": np.asarray(k_d.C, dtype=float)[0].tolist(), "D": float(k_d.D[0, 0])}
+
+
 def hinf_controller(params=None, weights=None):
     """The inner-loop controller K(z), from e = in_xam - x_am (m) to v3m (V), and its gamma.
 
@@ -104,12 +175,14 @@ def hinf_controller(params=None, weights=None):
     states and each weight one, so the controller has 7 + 3 = 10 states, as the paper's [4].
     Discretised as a zero-order-hold equivalent at the 2 kHz sample rate (signals ``e`` ->
     ``v3m``, system ``K_hinf``).
+
+    The controller is part of the hardware: for the parameters of a named rig variant this is the
+    design stored in ``data/inner_controllers.json`` (:func:`stored_hinf_controller`), the same
+    bits on every machine; for any other parameters it is synthesised here
+    (:func:`synthesize_hinf_controller`), whose last digits depend on the machine's BLAS.
     """
-    params = load_rig_parameters() if params is None else params
-    if weights is None:
-        weights = dict(HINF_WEIGHTS, wb=2 * np.pi * params["inner_loop_bandwidth"])
-    design_params = {k: v for k, v in params.items() if k not in _NOT_IN_DESIGN}
-    return _design(tuple(sorted(design_params.items())), tuple(sorted(weights.items())))
+    stored = stored_hinf_controller(params, weights)
+    return stored if stored is not None else synthesize_hinf_controller(params, weights)
 
 
 def inner_plant(params=None, weights=None):
@@ -128,6 +201,32 @@ def inner_plant(params=None, weights=None):
     return control.ss(control.feedback(g_d * k_d, 1), inputs="in_xam", outputs="x_am", name="P_o")
 
 
+def balanced(sys):
+    """``sys`` after a diagonal similarity that balances its A (``scipy.linalg.matrix_balance``).
+
+    The rig's state-space models mix pressures (1e7 Pa) and positions (1e-3 m): rows and columns
+    of A differ by ten orders of magnitude, and eigenvalue and zero computations on them lose most
+    of their digits, differently with each CPU's BLAS kernels. The same system, balanced, has the
+    same transfer function and well-determined poles and zeros.
+    """
+    from scipy.linalg import matrix_balance
+
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    a_bal, t = matrix_balance(a, permute=False, separate=False)
+    return control.ss(a_bal, np.linalg.solve(t, b), c @ t, d, sys.dt,
+                      inputs=sys.input_labels, outputs=sys.output_labels, name=sys.name)
+
+
+def zeros(sys):
+    """Transmission zeros of ``sys``, computed on its balanced realisation (:func:`balanced`).
+
+    On the unbalanced 18-state P_o, ``sys.zeros()`` returns zeros that move by orders of
+    magnitude from one BLAS kernel set to another (a pair near |z| = 79 on one, 34 on another);
+    balanced, they agree to many digits.
+    """
+    return balanced(sys).zeros()
+
+
 def frequency_response(sys, f_hz):
     """Complex frequency response of a SISO ``control.StateSpace`` at frequencies ``f_hz`` (Hz).
 
@@ -136,23 +235,19 @@ def frequency_response(sys, f_hz):
     models mix pressures (1e7 Pa) and positions (1e-3 m), on which python-control's own evaluation
     (``sys(z)``, ``frequency_response``) loses all accuracy.
     """
-    from scipy.linalg import matrix_balance
-
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     if f.ndim != 1 or not np.all(np.isfinite(f)):
         raise ValueError("f_hz: expected finite frequencies in Hz")
-    a, b, c, d = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
-    if b.shape[1] != 1 or c.shape[0] != 1:
-        raise ValueError(f"sys: expected a single-input single-output system, got {c.shape[0]}x"
-                         f"{b.shape[1]}")
-    a_bal, t = matrix_balance(a, permute=False, separate=False)
-    b_bal = np.linalg.solve(t, b)
-    c_bal = c @ t
+    if sys.ninputs != 1 or sys.noutputs != 1:
+        raise ValueError(f"sys: expected a single-input single-output system, got "
+                         f"{sys.noutputs}x{sys.ninputs}")
+    bal = balanced(sys)
+    a_bal, b_bal, c_bal, d = (np.asarray(m, dtype=float) for m in (bal.A, bal.B, bal.C, bal.D))
     if sys.dt:
         points = np.exp(2j * np.pi * f * sys.dt)
     else:
         points = 2j * np.pi * f
-    eye = np.eye(a.shape[0])
+    eye = np.eye(a_bal.shape[0])
     return np.array([(c_bal @ np.linalg.solve(z * eye - a_bal, b_bal))[0, 0] + d[0, 0]
                      for z in points])
 
