@@ -211,13 +211,74 @@ def evaluate_input(rig, in_xam, reference, cycles=10, settle=3, online=None):
 
 @dataclass
 class Decision:
-    """The outcome of :func:`accept`, with the figures it was based on (m)."""
+    """The outcome of :func:`accept`, with the figures it was based on (m).
+
+    ``slack`` is how far the outcome is from a different one, in standard errors of the
+    difference: the smallest change of one figure (RMS or maximum) that would change
+    ``accepted`` or ``reason``. Below :data:`EDGE` the decision is :attr:`near_threshold`: which
+    side it falls is a matter of the noise (and of rounding: another CPU's BLAS may put it on the
+    other side), so it is reported as within the noise, not as a finding.
+    """
 
     accepted: bool
     margin: float          # the RMS improvement required: k standard errors of the difference
     rms_change: float      # candidate minus current mean per-period RMS
     max_change: float      # candidate minus current mean per-period maximum
     reason: str
+    slack: float = float("inf")    # distance to another outcome, standard errors
+    nearest: str = ""              # the reason of that nearest other outcome
+
+    @property
+    def near_threshold(self):
+        """True when a change of less than :data:`EDGE` standard errors would change it."""
+        return bool(self.slack < EDGE)
+
+    @property
+    def verdict(self):
+        """The decision as the book states it: "accepted", "not accepted", or "within the noise"
+        when it is :attr:`near_threshold` (which side it fell is not a finding)."""
+        if self.near_threshold:
+            return "within the noise"
+        return "accepted" if self.accepted else "not accepted"
+
+
+#: A decision closer than this to another outcome, in standard errors of the difference, is on a
+#: knife edge. One standard error: on this rig, rounding acts like noise (a difference in the last
+#: digits of a learnt input moves one reading across a 0.6 µm step of the encoder, and from there
+#: the learning trials on the rig follow another noise path), and between two BLAS kernel sets the
+#: slack of the same decision was seen to move by up to 0.44 standard errors (the notes).
+EDGE = 1.0
+
+
+def _verdict(d_rms, d_max, m_rms, m_max):
+    """``(accepted, reason)`` of :func:`accept` for the changes and margins (m)."""
+    if d_rms < -m_rms and d_max <= m_max:
+        return True, "RMS error lower beyond the noise"
+    if d_max < -m_max and d_rms <= m_rms:
+        return True, "maximum error lower beyond the noise"
+    if d_rms > m_rms or d_max > m_max:
+        return False, "worse beyond the noise"
+    return False, "not better by more than the noise"
+
+
+def _slack(d_rms, d_max, m_rms, m_max, k):
+    """Smallest change of one figure, in standard errors, that changes :func:`_verdict`, and the
+    reason of the outcome it would change to (``(inf, "")`` when no single figure can)."""
+    outcome = _verdict(d_rms, d_max, m_rms, m_max)
+    best, nearest = float("inf"), ""
+    for axis, value, margin in ((0, d_rms, m_rms), (1, d_max, m_max)):
+        se = margin / k if k > 0 and margin > 0 else 0.0
+        if se == 0.0:
+            continue
+        for edge in (-margin, margin):
+            step = 1e-9 * margin
+            moved = edge - step if value >= edge else edge + step
+            point = [d_rms, d_max]
+            point[axis] = moved
+            other = _verdict(point[0], point[1], m_rms, m_max)
+            if other != outcome and abs(value - edge) / se < best:
+                best, nearest = abs(value - edge) / se, other[1]
+    return best, nearest
 
 
 def accept(candidate, current, k=2.0, batch=BATCH):
@@ -227,7 +288,8 @@ def accept(candidate, current, k=2.0, batch=BATCH):
     is lower than the current one's by more than ``k`` standard errors of the difference (the
     noise of both measurements, batch means), and the other is not higher by more than its own
     ``k`` standard errors. ``candidate`` None (a design that failed on the rig) is never accepted.
-    Returns a :class:`Decision`; its ``margin`` is the RMS one.
+    Returns a :class:`Decision`; its ``margin`` is the RMS one, its ``slack`` the distance to
+    another outcome in standard errors (below :data:`EDGE`: within the noise of the threshold).
 
     Parameters
     ----------
@@ -272,6 +334,8 @@ def accept(candidate, current, k=2.0, batch=BATCH):
     >>> d = evaluation.accept(measured(1.0), current, batch=2)
     >>> d.accepted, d.reason, round(1e6 * d.rms_change, 3), round(1e6 * d.margin, 3)
     (False, 'not better by more than the noise', -0.025, 0.074)
+    >>> round(d.slack, 2), d.verdict      # 1.32 standard errors from being accepted
+    (1.32, 'not accepted')
     >>> evaluation.accept(None, current).accepted
     False
     """
@@ -290,10 +354,6 @@ def accept(candidate, current, k=2.0, batch=BATCH):
     d_max = new["max"] - old["max"]
     if not np.isfinite(d_rms) or not np.isfinite(d_max):
         return Decision(False, margins["rms"], d_rms, d_max, "not finite")
-    if d_rms < -margins["rms"] and d_max <= margins["max"]:
-        return Decision(True, margins["rms"], d_rms, d_max, "RMS error lower beyond the noise")
-    if d_max < -margins["max"] and d_rms <= margins["rms"]:
-        return Decision(True, margins["rms"], d_rms, d_max, "maximum error lower beyond the noise")
-    if d_rms > margins["rms"] or d_max > margins["max"]:
-        return Decision(False, margins["rms"], d_rms, d_max, "worse beyond the noise")
-    return Decision(False, margins["rms"], d_rms, d_max, "not better by more than the noise")
+    accepted, reason = _verdict(d_rms, d_max, margins["rms"], margins["max"])
+    return Decision(accepted, margins["rms"], d_rms, d_max, reason,
+                    *_slack(d_rms, d_max, margins["rms"], margins["max"], float(k)))

@@ -526,8 +526,8 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
             _measure_candidate(it, rig)
     if guard:
         it.decision = accept(it.candidate, it.nominal_check)
-        if it.online is not None and not it.decision.accepted and (
-                it.candidate is None or it.decision.reason == "worse beyond the noise"):
+        if it.online is not None and it.candidate_input is not None and not it.decision.accepted \
+                and (it.candidate is None or it.decision.reason == "worse beyond the noise"):
             _without_online(it, rig)
     else:
         ok = it.candidate is not None
@@ -668,7 +668,9 @@ class Reproduction:
         nonrepeatable_rms_um, accepted, candidate_max_um, candidate_rms_um,
         validation_spectral_radius, margin_um, online (the result, or the nominal in force for
         the first row, operated with an online loop), online_validation_radius (that loop's
-        stability figure on the validation model, :meth:`ehlib.learning.OnlineLearning.spectral_radius`).
+        stability figure on the validation model, :meth:`ehlib.learning.OnlineLearning.spectral_radius`),
+        slack_se (the decision's distance to another outcome, standard errors) and verdict
+        ("accepted", "not accepted" or "within the noise": :attr:`ehlib.evaluation.Decision.verdict`).
         """
         rows = []
         for k, nominal in enumerate(self.nominals):
@@ -681,7 +683,8 @@ class Reproduction:
                    "candidate_max_um": float("nan"), "candidate_rms_um": float("nan"),
                    "validation_spectral_radius": float("nan"), "margin_um": float("nan"),
                    "online": nominal.online is not None,
-                   "online_validation_radius": float("nan")}
+                   "online_validation_radius": float("nan"), "slack_se": float("nan"),
+                   "verdict": ""}
             if k:
                 it = self.iterations[k - 1]
                 c = _nan_metrics() if it.candidate is None else it.candidate.metrics
@@ -690,7 +693,8 @@ class Reproduction:
                            candidate_rms_um=c["rms"] * 1e6,
                            validation_spectral_radius=it.validation_spectral_radius,
                            margin_um=it.decision.margin * 1e6, online=it.online is not None,
-                           online_validation_radius=it.online_validation_radius)
+                           online_validation_radius=it.online_validation_radius,
+                           slack_se=it.decision.slack, verdict=it.decision.verdict)
             rows.append(row)
         return pd.DataFrame(rows)
 
@@ -745,7 +749,8 @@ def table1_side_by_side(reproductions):
     """Table 1 of several labelled reproductions beside the paper's, as text (µm, "max / RMS").
 
     One column per label: the nominal in force after each stage and, for an iteration, its own
-    result (what was measured for the decision) and whether it was accepted; for the last label
+    result (what was measured for the decision) and its verdict (accepted, not accepted, or
+    within the noise of the threshold, whichever way it fell); for the last label
     also a column with the non-repeatable RMS of the nominal in force. A dash where there is none.
     """
     from . import paper
@@ -769,8 +774,7 @@ def table1_side_by_side(reproductions):
             r = t.loc[stage]
             text = pair(r.max_error_um, r.rms_error_um)
             if stage != "nominal":
-                verdict = "accepted" if r.accepted else "not accepted"
-                text += f" (result {pair(r.candidate_max_um, r.candidate_rms_um)}, {verdict})"
+                text += f" (result {pair(r.candidate_max_um, r.candidate_rms_um)}, {r.verdict})"
             row[label] = text
             if k == len(tables) - 1:
                 row[f"{label}: non-repeatable RMS"] = f"{r.nonrepeatable_rms_um:.0f}"

@@ -15,7 +15,7 @@ from ehlib.procedure import reproduce, reproduce_many
 TABLE1 = ["stage", "max_error_um", "rms_error_um", "spectral_radius", "scaling",
           "repeatable_rms_um", "nonrepeatable_rms_um", "accepted", "candidate_max_um",
           "candidate_rms_um", "validation_spectral_radius", "margin_um", "online",
-          "online_validation_radius"]
+          "online_validation_radius", "slack_se", "verdict"]
 
 
 @pytest.fixture(scope="module")
@@ -212,3 +212,13 @@ def test_seeding_with_a_seed_sequence_does_not_change_it():
     parent = np.random.SeedSequence(12)
     first = [s.spawn_key for s in _seeds(parent, 3)]
     assert first == [s.spawn_key for s in _seeds(parent, 3)]
+
+
+def test_a_learning_that_drives_the_rig_out_of_range_is_recorded_not_raised():
+    """Order 3 on seed 0: the learning trials leave the rig's range; with an online loop
+    configured, the fall-back without it used to re-measure an input that did not exist."""
+    rep = reproduce(seed=0, iterations=1, order=3)
+    it = rep.iterations[0]
+    assert it.candidate_input is None and it.candidate is None
+    assert "out of its range" in it.failure and not it.accepted
+    assert rep.table1()["verdict"].iloc[1] == "not accepted"
