@@ -16,7 +16,8 @@ dependencies:
   - ipykernel>=6.0
   - jupyter-book>=1.0.4,<2
   - pytest>=7.0
-  - nbval>=0.10
+  - nbclient>=0.10
+  - beautifulsoup4>=4.10
   - hypothesis>=6.0
   - playwright>=1.40
   - pip
