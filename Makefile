@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
-NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
+NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb)) book/reproduction-notes.ipynb
 # executed notebooks: one kernel at a time, a generous per-cell limit
 NBEXEC := $(BIN)/jupyter nbconvert --to notebook --execute --inplace \
           --ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3 \
@@ -14,14 +14,17 @@ MATHJAX := $(VENV)/book-static/mathjax/tex-chtml.js
 # The browser check's Chromium: CHROMIUM=/path/to/chromium, else `chromium` on PATH.
 CHROMIUM ?=
 
-.PHONY: env book execute html test unit nbval book-check browser clean
+.PHONY: env book execute html test checks unit numbers book-check browser browser-run clean
 
 env: $(STAMP) $(MATHJAX)
 
-$(STAMP): pyproject.toml
+# The environment the notebooks were executed with: exactly the versions of requirements.lock
+# (pyproject.toml keeps ranges for library users), then ehlib itself; checked after the install.
+$(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[book,test]"
+	$(BIN)/python -m pip install --quiet -r requirements.lock
+	$(BIN)/python -m pip install --quiet --no-deps -e .
+	$(BIN)/python scripts/check_lock.py
 	touch $(STAMP)
 
 # MathJax served by the book itself (pages typeset offline); skipped with a note without npm
@@ -46,24 +49,35 @@ execute: env
 html: env
 	$(BIN)/jupyter-book build . -q
 
-# Every test: unit tests, nbval over the committed notebooks, a strict book build, and the
-# rendered pages opened in headless Chromium (CHROMIUM=/path, else `chromium` on PATH). Without
-# one the browser check is skipped with a one-line notice; under CI (CI=true) it never is:
-# Debian's chromium is installed with apt-get when missing (needs root), or the check fails.
-test: unit nbval book-check browser
+# Every test: unit tests; every notebook re-executed under two floating-point configurations
+# (the machine's BLAS kernels and another set, side by side on every core) and its claims compared
+# with the committed outputs at the precision the book shows them (tests/book_reproduces.py,
+# tolerances in tests/tolerances.csv); a strict book build; and the rendered pages opened in
+# headless Chromium (CHROMIUM=/path, else `chromium` on PATH). Without one the browser check is
+# skipped with a one-line notice; under CI (CI=true) it never is: Debian's chromium is installed
+# with apt-get when missing (needs root), or the check fails.
+# The unit tests, the re-executions and the strict build run side by side (they are independent:
+# the build renders the committed notebooks); each one's output is printed as it finishes.
+test: checks
+	@$(MAKE) --no-print-directory browser-run
+
+checks: env
+	$(MAKE) --no-print-directory -j2 --output-sync=target unit numbers book-check
 
 unit: env
 	$(BIN)/python -m pytest tests -q
 
-nbval: env
-	$(BIN)/python -m pytest --nbval-lax --nbval-current-env -q -p tests.conftest notebooks
+numbers: env
+	$(BIN)/python -m pytest -q -p no:cacheprovider tests/book_reproduces.py
 
 # --all: a fresh environment, so that every page is re-read (warnings of unchanged pages are
 # reported again) and rewritten (an incremental build keeps, e.g., stale chapter numbers)
 book-check: env
 	$(BIN)/jupyter-book build . -W -n --keep-going --all -q
 
-browser: book-check
+browser: book-check browser-run
+
+browser-run: env
 	@chromium="$$(CI='$(CI)' CHROMIUM='$(CHROMIUM)' sh scripts/find_chromium.sh)" || exit 1; \
 	if [ -n "$$chromium" ]; then \
 	  CHROMIUM="$$chromium" $(BIN)/python -m pytest -q -p no:cacheprovider tests/book_in_browser.py; \

@@ -14,7 +14,7 @@ import re
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb")) + sorted((ROOT / "book").glob("*.ipynb"))
 
 _NUM_S = r"\d+(?:\.\d+)?\s*(?:s|sec|secs|seconds|ms|min|minutes)\b"
 TIMING = re.compile(
@@ -26,6 +26,8 @@ TIMING = re.compile(
     + r"|\d\d:\d\d<\d\d:\d\d",
     re.IGNORECASE)
 MACHINE_PATH = re.compile(r"/(?:work|tmp|home|root)/|[A-Za-z]:\\\\?Users\\")
+#: A float written with nine or more decimals: a raw binary repr, one machine's rounding
+FULL_FLOAT = re.compile(r"(?<![\w.])-?\d+\.\d{9,}(?:e[-+]?\d+)?")
 
 
 def _load(path):
@@ -96,6 +98,20 @@ def test_no_machine_paths(path):
     for m in MACHINE_PATH.finditer(json.dumps(nb.get("metadata", {}))):
         found.append(f"notebook metadata: {m.group(0)}")
     assert not found, f"{path.name}: machine paths: " + "; ".join(found)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_no_full_precision_float_in_what_is_compared(path):
+    """Glued values and checked outputs hold the numbers a reader sees, not a full binary repr
+    (glue keeps six significant digits: ``ehlib.tables.GLUE_DIGITS``)."""
+    found = []
+    for k, cell in enumerate(_load(path)["cells"]):
+        checked = "nbval-check-output" in cell.get("metadata", {}).get("tags", [])
+        for output in cell.get("outputs", []):
+            for mime, value in output.get("data", {}).items():
+                if mime.endswith("record/text/plain") or (checked and mime.startswith("text/")):
+                    found += [f"cell {k}: {m}" for m in FULL_FLOAT.findall(_text(value))]
+    assert not found, f"{path.name}: full-precision floats: " + ", ".join(found[:10])
 
 
 @pytest.mark.parametrize("line, timing", [

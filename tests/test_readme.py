@@ -1,35 +1,21 @@
 """The README's numbers are the executed book's: each is checked against a glued value.
 
-The chapters glue every number of their prose and print it (``name = value``) in cells that nbval
-checks against the code; this test checks the README against those printed values, so a README
+The chapters glue every number of their prose (``tests/book_reproduces.py`` checks, on a fresh
+execution, that they are still what the code gives); this test checks the README against the
+glued values of the committed notebooks, at the precision the README shows them, so a README
 number is tied to the code through the executed notebooks.
 """
-import json
 import pathlib
-import re
 
 import pytest
 
 from ehlib import cam, designs, paper, params
+from tests.claims import glued_values
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
-
-
-def glued(notebook):
-    """``name -> printed value`` of the glue lines in a committed notebook's outputs."""
-    nb = json.loads((ROOT / "notebooks" / f"{notebook}.ipynb").read_text())
-    out = {}
-    for cell in nb["cells"]:
-        for o in cell.get("outputs", []):
-            for line in "".join(o.get("text", "")).splitlines():
-                m = re.fullmatch(r"(\w+) = (\S+)", line.strip())
-                if m:
-                    out[m.group(1)] = m.group(2)
-    return out
-
-
-CH6, CH7, CH8 = glued("06-first-iteration"), glued("07-second-iteration"), glued("08-conclusions-and-beyond")
+CH6, CH7, CH8 = (glued_values(s) for s in ("06-first-iteration", "07-second-iteration",
+                                           "08-conclusions-and-beyond"))
 
 
 def row(label):
@@ -43,9 +29,9 @@ def pair(a, b):
 
 def stage(key, k):
     """A cell of the book's Table 1: the nominal in force after stage k, the result in brackets."""
-    verdict = "accepted" if CH7[f"{key}_acc_{k}"] == "yes" else "not accepted"
     return (pair(CH7[f"{key}_t1_{k}_max"], CH7[f"{key}_t1_{k}_rms"])
-            + f" (result {pair(CH7[f'{key}_res_{k}_max'], CH7[f'{key}_res_{k}_rms'])}, {verdict})")
+            + f" (result {pair(CH7[f'{key}_res_{k}_max'], CH7[f'{key}_res_{k}_rms'])}, "
+            f"{CH7[f'{key}_verdict_{k}']})")
 
 
 def test_results_at_a_glance_table_is_the_books_table_1():
@@ -58,7 +44,8 @@ def test_results_at_a_glance_table_is_the_books_table_1():
     assert first[1] == stage("paper", 1) and second[1] == stage("paper", 2)
     assert first[2] == stage("headline", 1) and second[2] == stage("headline", 2)
     # the headline's cells are the chapter's prose numbers too
-    assert CH7["headline_t1_1_max"] == CH7["after1_max"] and CH7["headline_t1_2_rms"] == CH7["after2_rms"]
+    assert f'{CH7["headline_t1_1_max"]:.0f}' == f'{CH7["after1_max"]:.0f}'
+    assert f'{CH7["headline_t1_2_rms"]:.0f}' == f'{CH7["after2_rms"]:.0f}'
     assert CH7["headline_acc_2"] == CH7["headline_accepted_2"]
 
 
@@ -66,9 +53,9 @@ def test_results_at_a_glance_table_is_the_books_table_1():
     "over {n} seeds its median error after two iterations is {rms}% of the nominal\nRMS and {max}% of the nominal maximum (the paper: {prms}% and {pmax}%)"])
 def test_the_seed_summary_in_the_readme_is_the_books(text):
     words = {8: "eight", 5: "five", 10: "ten"}
-    expected = text.format(n=words[int(CH8["n_seeds"])], rms=CH8["ratio_rms_learning_pct"],
-                           max=CH8["ratio_max_learning_pct"], prms=CH7["paper_ratio2_rms_pct"],
-                           pmax=CH7["paper_ratio2_max_pct"])
+    expected = text.format(n=words[int(CH8["n_seeds"])], rms=f'{CH8["ratio_rms_learning_pct"]:.0f}',
+                           max=f'{CH8["ratio_max_learning_pct"]:.0f}', prms=f'{CH7["paper_ratio2_rms_pct"]:.0f}',
+                           pmax=f'{CH7["paper_ratio2_max_pct"]:.0f}')
     assert " ".join(expected.split()) in " ".join(README.split())
 
 

@@ -129,15 +129,21 @@ def test_a_cell_of_the_variant_study_reproduces_its_file():
     import pandas as pd
     from ehlib.params import DATA_DIR
 
-    stored = pd.read_csv(DATA_DIR / "variant_study.csv")
+    from tests.claims import compare_rows
+
+    stored = pd.read_csv(DATA_DIR / "variant_study.csv", keep_default_na=False, na_values=[""])
     cell = stored[(stored.variant == "sized") & (stored.design == "learning") & (stored.seed == 1)]
     fresh = variants.study_job(("sized", "learning", 1)).round(4)
     assert len(cell) == len(fresh) == 3
-    for column in ("max_error_um", "rms_error_um", "nonrepeatable_rms_um", "candidate_rms_um",
-                   "pe_periodic_nose_um", "pe_lti_nose_um"):
-        np.testing.assert_allclose(cell[column].to_numpy(), fresh[column].to_numpy(), atol=2e-4,
-                                   equal_nan=True, err_msg=column)
-    assert list(cell["accepted"]) == list(fresh["accepted"])
+    fresh["verdict"] = fresh["verdict"].replace("", np.nan)
+    # at the precision the chapter shows them (µm to the unit, prediction errors to 0.01 µm),
+    # with the tolerances of tests/tolerances.csv (the learning design's results move with rounding)
+    problems = compare_rows("variant_study.csv", cell, fresh,
+                            ["max_error_um", "rms_error_um", "nonrepeatable_rms_um",
+                             "candidate_max_um", "candidate_rms_um", "pe_periodic_nose_um",
+                             "pe_lti_nose_um", "verdict"],
+                            decimals={"pe_periodic_nose_um": 2, "pe_lti_nose_um": 2})
+    assert not problems, "\n".join(problems)
 
 
 def test_the_study_gives_the_same_numbers_serially_and_in_parallel():
@@ -159,3 +165,32 @@ def test_command_line_reproduce_runs_on_a_variant(tmp_path):
                    timeout=600)
     table = pd.read_csv(tmp_path / "table1.csv")
     assert table["rms_error_um"].iloc[1] < table["rms_error_um"].iloc[0]
+
+
+def test_a_cell_of_the_seed_study_reproduces_its_file():
+    """Chapter 8 reads data/seed_study.csv (scripts/seed_study.py); one cell rerun here."""
+    import pandas as pd
+    from ehlib import studies
+    from ehlib.params import DATA_DIR
+    from tests.claims import compare_rows
+
+    stored = pd.read_csv(DATA_DIR / "seed_study.csv")
+    cell = stored[(stored.design == "learning") & (stored.seed == 3)].reset_index(drop=True)
+    fresh = studies.seed_study(cells=[("learning", 3)]).round(4)
+    assert len(cell) == len(fresh) == 1 + studies.ITERATIONS
+    fresh["verdict"] = fresh["verdict"].replace("", np.nan)
+    problems = compare_rows("seed_study.csv", cell, fresh,
+                            ["max_error_um", "rms_error_um", "nonrepeatable_rms_um",
+                             "candidate_max_um", "candidate_rms_um", "verdict"])
+    assert not problems, "\n".join(problems)
+
+
+def test_the_seed_study_covers_its_jobs():
+    import pandas as pd
+    from ehlib import studies
+    from ehlib.params import DATA_DIR
+
+    stored = pd.read_csv(DATA_DIR / "seed_study.csv")
+    cells = {(j[0]["design"], j[0]["seed"]) for j in studies.jobs()}
+    assert set(zip(stored.design, stored.seed)) == cells
+    assert len(stored) == len(cells) * (1 + studies.ITERATIONS)

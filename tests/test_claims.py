@@ -1,0 +1,123 @@
+"""The comparison of a fresh execution with the committed notebooks (tests/claims.py) itself:
+what it lets pass and what it catches, on small notebooks made here."""
+import json
+
+import nbformat
+import pytest
+
+from tests import claims, reexecute
+
+
+def notebook(glue=(), table=None, text=None):
+    """A notebook whose cells glue ``(name, repr)`` records, show a table and print a line."""
+    nb = nbformat.v4.new_notebook()
+    outputs = [nbformat.v4.new_output(
+        "display_data", data={claims.GLUE_MIME: value},
+        metadata={"scrapbook": {"name": name, "mime_prefix": "application/papermill.record/"}})
+        for name, value in glue]
+    cell = nbformat.v4.new_code_cell("", metadata={"tags": [claims.CHECK_TAG]}, outputs=outputs)
+    if table is not None:
+        html = "<table><tr>" + "".join(f"<th>{h}</th>" for h in table[0]) + "</tr>" + "".join(
+            "<tr>" + "".join(f"<td>{v}</td>" for v in row) + "</tr>" for row in table[1:]) + "</table>"
+        cell.outputs.append(nbformat.v4.new_output("execute_result", data={"text/html": html},
+                                                   execution_count=1))
+    if text is not None:
+        cell.outputs.append(nbformat.v4.new_output("stream", name="stdout", text=text))
+    nb.cells.append(cell)
+    return json.loads(nbformat.writes(nb))
+
+
+def problems(old, new, decimals=None, tolerances=None):
+    found, _ = claims.compare("nb", old, new, decimals or {}, tolerances or {})
+    return found
+
+
+def test_a_number_agrees_within_a_unit_of_its_last_shown_digit():
+    shown = {("nb", "rho"): 3}
+    old = notebook(glue=[("rho", "0.98749")])
+    assert not problems(old, notebook(glue=[("rho", "0.98751")]), shown)       # 0.987 / 0.988
+    assert not problems(old, notebook(glue=[("rho", "0.9884")]), shown)
+    assert problems(old, notebook(glue=[("rho", "0.9915")]), shown)            # 0.987 / 0.992
+
+
+def test_full_precision_noise_is_not_a_difference():
+    shown = {("nb", "dc"): 4, ("nb", "step"): 1}
+    old = notebook(glue=[("dc", "0.9999999910"), ("step", "5.0")])
+    new = notebook(glue=[("dc", "0.9999999928"), ("step", "4.999999999999999")])
+    assert not problems(old, new, shown)
+
+
+def test_the_precision_comes_from_the_prose():
+    texts = [("nb", "radius {glue:text}`rho:.2f` and {glue:text}`rho:.3f`"),
+             (None, "{glue:text}`../notebooks/nb.ipynb::gain:.0f` and {glue:text}`name:s`")]
+    assert claims.prose_decimals(texts) == {("nb", "rho"): 3, ("nb", "gain"): 0}
+
+
+def test_counts_words_and_verdicts_must_be_equal():
+    old = notebook(glue=[("trials", "90"), ("verdict", "'accepted'"), ("ok", "True")])
+    assert problems(old, notebook(glue=[("trials", "91"), ("verdict", "'accepted'"), ("ok", "True")]))
+    assert problems(old, notebook(glue=[("trials", "90"), ("verdict", "'within the noise'"),
+                                        ("ok", "True")]))
+    assert problems(old, notebook(glue=[("trials", "90"), ("verdict", "'accepted'"), ("ok", "False")]))
+    assert not problems(old, notebook(glue=[("trials", "90"), ("verdict", "'accepted'"), ("ok", "True")]))
+
+
+def test_a_missing_or_new_glued_name_is_a_difference():
+    old = notebook(glue=[("a", "1.0")])
+    assert problems(old, notebook(glue=[]))
+    assert problems(old, notebook(glue=[("a", "1.0"), ("b", "2.0")]))
+
+
+def test_numbers_inside_sentences_and_tables_are_compared_at_their_digits():
+    old = notebook(table=[["", "max (µm)", "verdict"], ["iteration 1", "67", "accepted"]],
+                   text="accepted: True - lower by 2.3 µm, range 33-98")
+    same = notebook(table=[["", "max (µm)", "verdict"], ["iteration 1", "68", "accepted"]],
+                    text="accepted: True - lower by 2.4 µm, range 33-98")
+    assert not problems(old, same)
+    moved = notebook(table=[["", "max (µm)", "verdict"], ["iteration 1", "70", "accepted"]],
+                     text="accepted: True - lower by 2.3 µm, range 33-98")
+    assert any("iteration 1 / max (µm)" in p for p in problems(old, moved))
+    flipped = notebook(table=[["", "max (µm)", "verdict"], ["iteration 1", "67", "not accepted"]],
+                       text="accepted: True - lower by 2.3 µm, range 33-98")
+    assert problems(old, flipped)
+    ranged = notebook(table=[["", "max (µm)", "verdict"], ["iteration 1", "67", "accepted"]],
+                      text="accepted: True - lower by 2.3 µm, range 33-92")
+    assert problems(old, ranged)
+
+
+def test_a_named_tolerance_widens_only_its_quantity():
+    tol = {("nb", "ff_peak"): claims.Tolerance("nb", "ff_peak", 0.0, 0.15, "9%", "why")}
+    old = notebook(glue=[("ff_peak", "1695.4"), ("other", "1695.4")])
+    new = notebook(glue=[("ff_peak", "1547.8"), ("other", "1695.4")])
+    assert not problems(old, new, tolerances=tol)
+    new = notebook(glue=[("ff_peak", "1695.4"), ("other", "1547.8")])
+    assert problems(old, new, tolerances=tol)
+
+
+def test_every_named_tolerance_has_its_spread_and_reason_and_names_a_real_quantity():
+    tolerances = claims.load_tolerances()
+    stems = {p.stem: p for p in reexecute.NOTEBOOKS}
+    for (where, quantity), tol in tolerances.items():
+        assert tol.spread and tol.reason and (tol.absolute > 0 or tol.relative > 0 or tol.factor > 1), quantity
+        if where in stems:
+            glue, outputs = claims.claims(json.loads(stems[where].read_text()))
+            headers = {h for cell in outputs for kind, rows in cell if kind == "table"
+                       for h in rows[0]}
+            assert quantity in glue or quantity in headers, f"{where}: no quantity {quantity!r}"
+        else:
+            assert where in ("variant_study.csv", "seed_study.csv"), where
+
+
+@pytest.mark.parametrize("environ, machine, second", [
+    ({}, "x86_64", {"OPENBLAS_CORETYPE": "Prescott"}),
+    ({"OPENBLAS_CORETYPE": "Prescott"}, "x86_64", {"OPENBLAS_CORETYPE": "Nehalem"}),
+    ({"OPENBLAS_CORETYPE": "Haswell"}, "x86_64", {"OPENBLAS_CORETYPE": "Prescott"}),
+    ({}, "aarch64", {"OPENBLAS_NUM_THREADS": "2"}),
+])
+def test_the_second_configuration_differs_from_the_first(monkeypatch, environ, machine, second):
+    monkeypatch.setattr(reexecute.platform, "machine", lambda: machine)
+    configs = list(reexecute.configurations(environ).values())
+    assert len(configs) == 2 and configs[0] != configs[1]
+    assert second.items() <= configs[1].items()
+    assert environ.get("OPENBLAS_CORETYPE") == configs[0].get("OPENBLAS_CORETYPE")
+    assert len(reexecute.configurations(dict(environ, EHLIB_FP_CONFIGS="own"))) == 1
