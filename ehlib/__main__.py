@@ -9,6 +9,12 @@ a named design (``--design``, default the learning design; ``designs`` lists the
 ``DIR/table1.csv`` (the columns of :meth:`ehlib.procedure.Reproduction.table1`) and the figures 4
 to 9 as PNG files.
 
+``fit --csv LOG --period N --order n --delay d [--nb m] [--window w] --out MODEL`` fits the
+periodic ARX model of eq. (13) to a CSV log of your own machine (:mod:`ehlib.logs`) and saves it
+(:mod:`ehlib.model_io`); ``check MODEL`` prints the lifted spectral radius of the periodic
+repetitive controller and of the learning loop designed on it, and exits 1 if either is not
+below 1. A bad log is an error naming the file and the line (exit status 2).
+
 ``--rig`` names the rig variant both run on (default ``as-built``); ``rigs`` lists the variants
 (``data/rig_variants.csv``) with their one-line descriptions and overrides.
 """
@@ -71,6 +77,44 @@ def _reproduce(args):
     return 0
 
 
+def _fit(args):
+    import warnings
+
+    from . import ident, logs
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ident.PoorExcitationWarning)
+        model = logs.fit_log(args.csv, args.period, args.order, args.delay, nb=args.nb,
+                             window=args.window, periodic=not args.lti)
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    fitted = {"log": pathlib.Path(args.csv).name, "samples": int(sum(1 for _ in open(args.csv)) - 1),
+              "period": args.period, "command": "python -m ehlib fit"}
+    path = model.save(args.out, fitted_on=fitted)
+    kind = "time-invariant" if args.lti else f"periodic ({model.period} points)"
+    print(f"{kind} ARX model, na {model.na}, nb {model.nb}, delay {model.delay}"
+          + ("" if args.lti else f", window {model.window}") + f": wrote {path}")
+    return 0
+
+
+def _check(args):
+    from . import logs
+    from .model_io import load_model
+
+    model = load_model(args.model)
+    result = logs.check_model(model, period=args.period)
+    print(f"model: {result['period']} points, na {result['na']}, nb {result['nb']}, "
+          f"delay {result['delay']}")
+    for key, label, good in (("repetitive_radius", "periodic repetitive control, eq. (15)",
+                              "stable"),
+                             ("learning_radius", "norm-optimal learning (mu 0.01, step 0.5)",
+                              "convergent")):
+        verdict = good if result[key] < 1 else f"not {good}"
+        print(f"{label}: lifted spectral radius {result[key]:.6f} on the model: {verdict}")
+    print("(on the model itself: check a model fitted on another log too before running it)")
+    return 0 if result["repetitive_radius"] < 1 and result["learning_radius"] < 1 else 1
+
+
 def _designs(args):
     for name, d in DESIGNS.items():
         print(f"{name:<18s} {d.summary}")
@@ -108,12 +152,36 @@ def main(argv=None):
     rep.add_argument("--rig", default=DEFAULT_VARIANT, choices=list(rig_variants()),
                      help="the rig variant (default: %(default)s); see `rigs`")
     rep.set_defaults(func=_reproduce)
+    fit = sub.add_parser("fit", help="fit a periodic ARX model (eq. 13) to a CSV log")
+    fit.add_argument("--csv", required=True, help="the log: header input,output; SI units; whole "
+                                                   "periods, the first sample at point 0")
+    fit.add_argument("--period", type=int, required=True, help="samples a period, N")
+    fit.add_argument("--order", type=int, required=True, help="order n of A (and of B unless --nb)")
+    fit.add_argument("--delay", type=int, required=True, help="the delay d, samples")
+    fit.add_argument("--nb", type=int, default=None, help="order m of B (default: --order)")
+    fit.add_argument("--window", type=int, default=0,
+                     help="fit each point on +-w neighbouring points too (default 0: eq. 13)")
+    fit.add_argument("--lti", action="store_true", help="a time-invariant model (eq. 11) instead")
+    fit.add_argument("--out", required=True, help="the model file to write (JSON)")
+    fit.set_defaults(func=_fit)
+    chk = sub.add_parser("check", help="lifted stability (eq. 16) of the controllers designed "
+                                       "on a saved model")
+    chk.add_argument("model", help="a model file written by `fit` or model.save")
+    chk.add_argument("--period", type=int, default=None,
+                     help="the period, for a time-invariant model")
+    chk.set_defaults(func=_check)
     des = sub.add_parser("designs", help="list the designs and their settings")
     des.set_defaults(func=_designs)
     rigs = sub.add_parser("rigs", help="list the rig variants and their parameter overrides")
     rigs.set_defaults(func=_rigs)
     args = parser.parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except ValueError as exc:
+        if args.command not in ("fit", "check"):
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -278,6 +278,18 @@ class ARXModel:
         phi, _ = regressors(u, y, self.na, self.nb, self.delay)
         return phi @ np.concatenate([self.A[1:], self.B])
 
+    def save(self, path, fitted_on=None):
+        """Write the model to ``path`` in the JSON format of :mod:`ehlib.model_io` (exact round
+        trip through :func:`load_model`); ``fitted_on`` records what it was fitted on."""
+        from .model_io import save_model
+
+        return save_model(self, path, fitted_on)
+
+    def to_control(self, dt):
+        """The model as python-control expects it: :meth:`to_tf` (a ``TransferFunction`` with
+        ``dt`` and signal names)."""
+        return self.to_tf(dt)
+
 
 def fit_arx(u, y, na, nb, delay):
     """Direct least squares for a time-invariant ARX model, eqs. (11)-(12).
@@ -430,6 +442,72 @@ class PeriodicARXModel:
         ``noise`` (same length as ``u``) enters as equation error: A_j y(k) = B_j u(k-d) + noise(k).
         """
         return predict_free_run(self.A, self.B, self.delay, np.asarray(u, dtype=float), noise)
+
+    def save(self, path, fitted_on=None):
+        """Write the model to ``path`` in the JSON format of :mod:`ehlib.model_io` (exact round
+        trip through :func:`load_model`); ``fitted_on`` records what it was fitted on."""
+        from .model_io import save_model
+
+        return save_model(self, path, fitted_on)
+
+    def to_control(self, dt):
+        """The lifted system of the periodic model as a python-control ``StateSpace``.
+
+        One step of the lifted system is one period: input the N samples of u over the period
+        (``u[0]`` .. ``u[N-1]``), output the N samples of y, state the last max(na, d + nb)
+        samples of y and u before the period; time base ``N * dt``. It is the time-invariant
+        system whose transition matrix eq. (16)'s check looks at (for the model alone, without
+        a controller); :func:`ehlib.lifted.lifted_stability` closes the loop around it.
+        """
+        import control
+
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt: must be a positive sample time, got {dt}")
+        N, na, nb, d = self.period, self.na, self.nb, self.delay
+        ny, nu = na, d + nb           # past outputs and inputs the recursion reads
+        n = ny + nu
+
+        def step(x_y, x_u, u_in):
+            """Run one period from past samples; return the outputs (linear in all arguments)."""
+            ys = list(x_y)            # oldest first: y(-ny) .. y(-1)
+            us = list(x_u) + list(u_in)
+            out = []
+            for j in range(N):
+                k_u = nu + j          # index of u(j) in us
+                acc = sum(-self.A[j, i] * ys[-i] for i in range(1, na + 1))
+                acc += sum(self.B[j, i] * us[k_u - d - i] for i in range(nb + 1))
+                ys.append(acc)
+                out.append(acc)
+            return np.array(out), np.array(ys[len(ys) - ny:] if ny else []), \
+                np.array(us[len(us) - nu:] if nu else [])
+
+        def columns(which):
+            cols_y, cols_x = [], []
+            size = n if which == "x" else N
+            for c in range(size):
+                x = np.zeros(n)
+                u_in = np.zeros(N)
+                if which == "x":
+                    x[c] = 1.0
+                else:
+                    u_in[c] = 1.0
+                y_out, y_next, u_next = step(x[:ny], x[ny:], u_in)
+                cols_y.append(y_out)
+                cols_x.append(np.concatenate([y_next, u_next]))
+            return np.array(cols_x).T.reshape(n, size), np.array(cols_y).T.reshape(N, size)
+
+        A_l, C_l = columns("x")
+        B_l, D_l = columns("u")
+        return control.ss(A_l, B_l, C_l, D_l, N * dt,
+                          inputs=[f"delta_in[{j}]" for j in range(N)],
+                          outputs=[f"delta_x[{j}]" for j in range(N)], name="lifted_arx")
+
+
+def load_model(path):
+    """Read a model saved by ``model.save(path)`` (:func:`ehlib.model_io.load_model`)."""
+    from .model_io import load_model as _load
+
+    return _load(path)
 
 
 def predict_free_run(A, B, delay, u, noise=None):

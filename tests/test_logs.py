@@ -1,0 +1,149 @@
+"""ehlib for your own periodic machine: models that save and load, python-control objects, logs
+read with clear errors, and the command line (python -m ehlib fit / check)."""
+import json
+import subprocess
+import sys
+
+import control
+import numpy as np
+import pytest
+
+from ehlib import ident, logs, model_io
+
+PERIOD = 20
+
+
+def true_model():
+    return ident.random_periodic_arx(period=PERIOD, na=2, nb=1, delay=1, seed=0)
+
+
+def write_log(path, u, y, header="input,output"):
+    rows = [header] + [f"{float(a)!r},{float(b)!r}" for a, b in zip(u, y)]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def excitation(cycles, seed=1):
+    return 1e-4 * np.random.default_rng(seed).standard_normal(cycles * PERIOD)
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "ehlib", *map(str, args)], capture_output=True,
+                          text=True, timeout=300)
+
+
+def assert_same(a, b):
+    assert type(a) is type(b)
+    for name in a.__dataclass_fields__:
+        x, y = getattr(a, name), getattr(b, name)
+        if isinstance(x, np.ndarray):
+            assert x.dtype.kind == y.dtype.kind and np.array_equal(x, y, equal_nan=True), name
+        else:
+            assert x == y or (x != x and y != y), name
+
+
+def test_a_periodic_model_saves_and_loads_exactly(tmp_path):
+    u = excitation(12)
+    noise = 1e-7 * np.random.default_rng(2).standard_normal(u.size)
+    fitted = ident.fit_periodic_arx(u, true_model().simulate(u, noise=noise), PERIOD, 2, 1, 1,
+                                    window=1)
+    path = fitted.save(tmp_path / "m.json", fitted_on={"log": "run.csv"})
+    assert_same(fitted, ident.load_model(path))
+    assert model_io.fitted_on(path) == {"log": "run.csv"}
+
+
+def test_a_time_invariant_model_saves_and_loads_exactly(tmp_path):
+    lti = ident.ARXModel(A=np.array([1.0, -1.2, 0.5]), B=np.array([0.3, 0.2]), delay=2)
+    u = np.random.default_rng(0).standard_normal(300)
+    fitted = ident.fit_arx(u, lti.simulate(u) + 1e-3 * np.random.default_rng(1).standard_normal(300),
+                           na=2, nb=1, delay=2)
+    assert_same(fitted, ident.load_model(fitted.save(tmp_path / "lti.json")))
+    assert_same(lti, ident.load_model(lti.save(tmp_path / "plain.json")))   # NaN condition number
+
+
+def test_a_file_that_is_not_a_model_or_is_newer_is_a_clear_error(tmp_path):
+    (tmp_path / "x.json").write_text('{"hello": 1}')
+    with pytest.raises(ValueError, match="not an ehlib model file"):
+        ident.load_model(tmp_path / "x.json")
+    (tmp_path / "y.json").write_text("A,B\n1,2\n")
+    with pytest.raises(ValueError, match="not JSON"):
+        ident.load_model(tmp_path / "y.json")
+    data = model_io.model_to_dict(true_model())
+    data["version"] = model_io.VERSION + 1
+    (tmp_path / "z.json").write_text(json.dumps(data))
+    with pytest.raises(ValueError, match="newer than this ehlib reads"):
+        ident.load_model(tmp_path / "z.json")
+    with pytest.raises(ValueError, match="no model file"):
+        ident.load_model(tmp_path / "missing.json")
+
+
+def test_to_control_gives_what_python_control_users_expect():
+    lti = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1)
+    tf = lti.to_control(0.5e-3)
+    assert isinstance(tf, control.TransferFunction) and tf.dt == 0.5e-3
+    assert tf.input_labels == ["delta_in"] and tf.output_labels == ["delta_x"]
+    model = true_model()
+    lifted = model.to_control(0.5e-3)
+    assert isinstance(lifted, control.StateSpace) and lifted.dt == PERIOD * 0.5e-3
+    assert (lifted.ninputs, lifted.noutputs) == (PERIOD, PERIOD)
+    u = excitation(4)
+    out = control.forced_response(lifted, U=u.reshape(4, PERIOD).T).outputs
+    np.testing.assert_allclose(np.asarray(out).T.reshape(-1), model.simulate(u), rtol=0,
+                               atol=1e-15)
+
+
+def test_noise_free_data_give_the_true_coefficients_through_the_command_line(tmp_path):
+    model, u = true_model(), excitation(10)
+    log = write_log(tmp_path / "log.csv", u, model.simulate(u))
+    done = cli("fit", "--csv", log, "--period", PERIOD, "--order", 2, "--nb", 1, "--delay", 1,
+               "--out", tmp_path / "m.json")
+    assert done.returncode == 0, done.stderr
+    fitted = ident.load_model(tmp_path / "m.json")
+    assert np.max(np.abs(fitted.A - model.A)) < 1e-9 and np.max(np.abs(fitted.B - model.B)) < 1e-9
+    # the same model as the library gives on the same log
+    assert_same(fitted, logs.fit_log(log, PERIOD, 2, 1, nb=1))
+    check = cli("check", tmp_path / "m.json")
+    assert "periodic repetitive control, eq. (15): lifted spectral radius" in check.stdout
+    radius = logs.check_model(fitted)["repetitive_radius"]
+    assert f"{radius:.6f}" in check.stdout and check.returncode == (0 if radius < 1 else 1)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda rows: rows[:3] + ["1e-4,nan"] + rows[4:], "line 4: NaN or infinite value"),
+    (lambda rows: rows[:-7], "not whole periods of 20"),
+    (lambda rows: rows[:5] + ["1e-4,2e-4,3e-4"] + rows[6:], "line 6: expected 2 columns"),
+    (lambda rows: ["input,output"] + ["1e-4,0.0"] * (len(rows) - 1), "the input is constant"),
+    (lambda rows: rows[:1 + 3 * PERIOD], "too few equations per point"),
+    (lambda rows: ["u,y"] + rows[1:], "line 1: expected the header 'input,output'"),
+    (lambda rows: rows[:8] + ["1e-4,abc"] + rows[9:], "line 9: not a number"),
+])
+def test_a_bad_log_is_a_clear_error_naming_the_problem(tmp_path, edit, message):
+    model, u = true_model(), excitation(10)
+    good = write_log(tmp_path / "good.csv", u, model.simulate(u)).read_text().splitlines()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join(edit(good)) + "\n")
+    with pytest.raises(logs.LogError, match=message):
+        logs.fit_log(bad, PERIOD, 2, 1, nb=1)
+
+
+def test_the_command_line_says_what_is_wrong_with_a_log_and_writes_nothing(tmp_path):
+    model, u = true_model(), excitation(10)
+    rows = write_log(tmp_path / "good.csv", u, model.simulate(u)).read_text().splitlines()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join(rows[:3] + ["1e-4,nan"] + rows[4:]) + "\n")
+    done = cli("fit", "--csv", bad, "--period", PERIOD, "--order", 2, "--nb", 1, "--delay", 1,
+               "--out", tmp_path / "m.json")
+    assert done.returncode == 2
+    assert f"error: {bad}, line 4: NaN or infinite value" in done.stderr
+    assert not (tmp_path / "m.json").exists()
+
+
+def test_the_library_core_imports_nothing_of_the_rig_the_procedure_or_the_plots():
+    code = ("import sys, ehlib.ident, ehlib.repetitive, ehlib.lifted, ehlib.learning, "
+            "ehlib.logs, ehlib.model_io; print(' '.join(sorted(m for m in sys.modules "
+            "if m.startswith('ehlib'))))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True).stdout.split()
+    forbidden = {"ehlib.rig", "ehlib.hydraulics", "ehlib.inner_loop", "ehlib.procedure",
+                 "ehlib.plots", "ehlib.variants", "ehlib.designs", "ehlib.evaluation"}
+    assert not forbidden & set(loaded), loaded
