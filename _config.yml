@@ -35,7 +35,19 @@ launch_buttons:
 sphinx:
   local_extensions:
     book_assets: book/_ext
+  # the API reference (book/api/): autodoc reads the numpydoc docstrings, napoleon renders them
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   config:
+    autodoc_member_order: bysource
+    autodoc_typehints: none
+    napoleon_numpy_docstring: true
+    napoleon_google_docstring: false
+    napoleon_use_ivar: true
+    # the types named in docstrings (numpy.ndarray, array_like, control.StateSpace, ...) are
+    # prose for the reader; without intersphinx (the book builds offline) they cannot be links
+    nitpick_ignore_regex: [["py:.*", ".*"]]
     html_context:
       default_mode: light
     # captions carry the paper's own numbering ("Figure 4.", "Table 1."); Sphinx's automatic

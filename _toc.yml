@@ -21,3 +21,16 @@ parts:
       - file: book/notation
       - file: book/reproduction-notes
       - file: book/references
+      - file: book/api/index
+        sections:
+          - file: book/api/ident
+          - file: book/api/repetitive
+          - file: book/api/lifted
+          - file: book/api/learning
+          - file: book/api/evaluation
+          - file: book/api/logs
+          - file: book/api/model_io
+          - file: book/api/rig
+          - file: book/api/cam
+          - file: book/api/designs
+          - file: book/api/procedure

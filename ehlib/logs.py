@@ -33,6 +33,25 @@ def read_log(path, period):
     empty file, a header other than ``input,output``, a row with another number of columns, a
     value that is not a finite number (NaN included), a partial last period, and a constant
     input (nothing excites the model). ``period`` is checked to be a positive integer.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV log.
+    period : int
+        Samples a period, N.
+
+    Returns
+    -------
+    u, y : numpy.ndarray
+        Input and output deviations, whole periods.
+
+    Raises
+    ------
+    LogError
+        A bad log, with the file and line in the message.
+    ValueError
+        ``period`` not a positive integer.
     """
     if int(period) != period or period < 1:
         raise ValueError(f"period: must be a positive integer, got {period}")
@@ -82,6 +101,31 @@ def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
     Raises :class:`LogError` for a bad log (:func:`read_log`) and for too few periods for the
     order (each point of the period needs at least ``order + nb + 1`` periods, fewer with a
     window).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV log (:func:`read_log`).
+    period : int
+        Samples a period, N.
+    order, delay : int
+        Order n of A (and of B unless ``nb``) and the delay d of eq. (3).
+    nb : int, optional
+        Order m of B.
+    window : int, optional
+        Half-width of the window of neighbouring points (0: eq. 13).
+    periodic : bool, optional
+        False: the time-invariant model of eq. (11).
+
+    Returns
+    -------
+    ehlib.ident.PeriodicARXModel or ehlib.ident.ARXModel
+        The fitted model.
+
+    Raises
+    ------
+    LogError
+        A bad log, or too few periods for the order.
     """
     from . import ident
 
@@ -110,6 +154,26 @@ def check_model(model, period=None, mu=1e-2, step=0.5):
     ``step``) in the trial domain on the model (:class:`ehlib.learning.NormOptimalILC`). Below 1:
     stable / convergent on the model (not a proof on the plant: check on a model from another
     log too). A time-invariant model needs ``period``.
+
+    Parameters
+    ----------
+    model : ehlib.ident.PeriodicARXModel or ehlib.ident.ARXModel
+        The model to design on and check.
+    period : int, optional
+        The period, for a time-invariant model.
+    mu, step : float, optional
+        Input penalty and step of the norm-optimal learning.
+
+    Returns
+    -------
+    dict
+        ``period, na, nb, delay, repetitive_radius, repetitive_stable, learning_radius,
+        learning_convergent``.
+
+    Raises
+    ------
+    ValueError
+        A time-invariant model without ``period``.
     """
     from . import ident, learning, lifted, repetitive
 

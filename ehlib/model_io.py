@@ -64,9 +64,26 @@ def model_to_dict(model, fitted_on=None):
 
 
 def save_model(model, path, fitted_on=None):
-    """Write ``model`` to ``path`` (JSON, see the module docstring); returns the path.
+    """Write ``model`` to ``path`` (JSON, see the module docstring).
 
-    ``fitted_on``: an optional dict of what the model was fitted on (kept in the file).
+    Parameters
+    ----------
+    model : ehlib.ident.ARXModel or ehlib.ident.PeriodicARXModel
+        The model.
+    path : str or pathlib.Path
+        The file to write.
+    fitted_on : dict, optional
+        What the model was fitted on (kept in the file).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ValueError
+        ``model`` of another type.
     """
     path = pathlib.Path(path)
     path.write_text(json.dumps(model_to_dict(model, fitted_on), indent=1) + "\n")
@@ -112,8 +129,23 @@ def model_from_dict(data, source="data"):
 
 
 def load_model(path):
-    """Read a model written by :func:`save_model` (or ``model.save``); ``ValueError`` naming the
-    file when it is missing, not JSON, not a model, or of a newer format version."""
+    """Read a model written by :func:`save_model` (or ``model.save``).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The model file.
+
+    Returns
+    -------
+    ehlib.ident.ARXModel or ehlib.ident.PeriodicARXModel
+        The model, the same numbers to the last bit.
+
+    Raises
+    ------
+    ValueError
+        Naming the file: it is missing, not JSON, not a model, or of a newer format version.
+    """
     path = pathlib.Path(path)
     if not path.is_file():
         raise ValueError(f"path: no model file at {path}")

@@ -97,14 +97,14 @@ def zpetc(A, B, delay):
 
 
 def learning_gain(B, omega):
-    """Gain |B(e^jw)|^2 / b of the learning loop at normalised frequencies ``omega`` (rad/sample)."""
+    """Gain ``|B(e^jw)|^2 / b`` of the learning loop at normalised frequencies ``omega`` (rad/sample)."""
     B = np.asarray(B, dtype=float)
     z = np.exp(-1j * np.outer(np.atleast_1d(omega), np.arange(B.size)))
     return np.abs(z @ B) ** 2 / np.sum(np.abs(B)) ** 2
 
 
 def point_learning_gains(model, omega=0.0):
-    """Learning gain |B_j(e^jw)|^2 / b_j of every point's model at one frequency (rad/sample)."""
+    """Learning gain ``|B_j(e^jw)|^2 / b_j`` of every point's model at one frequency (rad/sample)."""
     return np.array([learning_gain(model.B[j], [omega])[0] for j in range(model.period)])
 
 
@@ -482,7 +482,7 @@ def tracking_metrics(error, last=10):
 
 
 def cycle_multiplier(B, N, q_order=4, harmonics=None):
-    """Per-cycle error multiplier |Q (1 - |B|^2/b)| of the LTI loop on its own model, by harmonic.
+    """Per-cycle error multiplier ``|Q (1 - |B|^2/b)|`` of the LTI loop on its own model, by harmonic.
 
     With an exact model, the error at cam harmonic k evolves from one cycle to the next as
     e_{i+1} = (1 - Q) r + Q (1 - lambda) e_i (lambda the learning gain), so the largest multiplier

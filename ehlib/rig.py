@@ -189,7 +189,7 @@ class Rig:
 
     @property
     def input_limit(self):
-        """Largest accepted |in_xam|, m."""
+        """Largest accepted ``|in_xam|``, m."""
         return self._params["input_limit"]
 
     def reset(self):

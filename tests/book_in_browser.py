@@ -116,6 +116,28 @@ def test_navigation_reaches_every_chapter(site, browser):
         assert any(link.endswith(f"notebooks/{chapter}.html") for link in links), chapter
 
 
+def test_the_api_reference_documents_every_core_module(site, browser):
+    """The reference pages exist, are reached from the sidebar, and show the equations'
+    functions with their docstrings (a signature and its Parameters)."""
+    page, _, _ = visit(browser, f"{site}/book/api/index.html")
+    try:
+        links = page.evaluate("Array.from(document.querySelectorAll('nav a')).map(a => a.href)")
+    finally:
+        page.close()
+    for module, name in (("ident", "fit_periodic_arx"), ("repetitive", "RepetitiveController"),
+                         ("lifted", "lifted_stability"), ("learning", "NormOptimalILC"),
+                         ("logs", "read_log"), ("model_io", "load_model")):
+        assert any(link.endswith(f"book/api/{module}.html") for link in links), module
+        page, _, _ = visit(browser, f"{site}/book/api/{module}.html")
+        try:
+            ids = page.evaluate("Array.from(document.querySelectorAll('dt[id]')).map(d => d.id)")
+            text = page.inner_text("main")
+        finally:
+            page.close()
+        assert f"ehlib.{module}.{name}" in ids, (module, ids[:10])
+        assert "Parameters" in text or "Returns" in text, module
+
+
 def test_table1_page_screenshot(site, browser):
     page, _, _ = visit(browser, f"{site}/notebooks/07-second-iteration.html")
     page.set_viewport_size({"width": 1280, "height": 900})
@@ -242,9 +264,14 @@ def _offences(rendered, pattern, prose_only):
 NAN = re.compile(r"(?<![\w.])(?:nan|<NA>)(?![\w])", re.IGNORECASE)
 
 
+API = "book/api/"          # the API reference: docstrings, where "NaN" is vocabulary, not a result
+
+
 def test_no_nan_in_rendered_text(rendered):
-    """NaN in prose, tables or printed outputs is a hole in a result a reader is shown."""
-    found = _offences(rendered, NAN, prose_only=False)
+    """NaN in prose, tables or printed outputs is a hole in a result a reader is shown (the API
+    reference shows no results: its docstrings say when a function returns NaN)."""
+    found = _offences({p: v for p, v in rendered.items() if not p.startswith(API)}, NAN,
+                      prose_only=False)
     assert not found, f"{len(found)} NaN shown in the book:\n" + "\n".join(found)
 
 
