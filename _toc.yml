@@ -16,6 +16,7 @@ parts:
   - caption: Beyond the paper
     chapters:
       - file: notebooks/09-rig-variants
+      - file: notebooks/10-your-own-periodic-system
   - caption: Reference
     chapters:
       - file: book/notation

@@ -638,6 +638,51 @@ def fit_periodic_arx(u, y, period, na, nb, delay, window=0):
                             condition_numbers=cond, window=window)
 
 
+def periodic_standard_errors(model, u, y):
+    """Standard errors of the coefficients of a periodic ARX model fitted without a window,
+    point by point from the least squares of eq. (13): ``sigma_j^2 (Phi_j^T Phi_j)^-1`` with
+    sigma_j^2 the residual variance of the point (its equations minus its parameters).
+
+    Parameters
+    ----------
+    model : PeriodicARXModel
+        The model fitted on ``u``, ``y`` by :func:`fit_periodic_arx` with ``window=0``.
+    u, y : array_like, shape (n,)
+        The data it was fitted on (whole periods, the first sample at j = 0).
+
+    Returns
+    -------
+    se_A, se_B : numpy.ndarray
+        Shapes (period, na) and (period, nb + 1): the standard errors of ``A[:, 1:]`` and ``B``.
+
+    Raises
+    ------
+    ValueError
+        A model fitted with a window, or data that do not match it.
+    """
+    if model.window:
+        raise ValueError("model: standard errors are for a model fitted without a window")
+    u, y = _check_pair(u, y)
+    period = model.period
+    if y.size % period:
+        raise ValueError(f"u, y: length {y.size} is not a whole number of periods of {period}")
+    phi, lag = regressors(u, y, model.na, model.nb, model.delay)
+    n_cycles, n_par = y.size // period, model.na + model.nb + 1
+    theta = np.concatenate([model.A[:, 1:], model.B], axis=1)
+    j = np.arange(y.size) % period
+    valid = np.arange(y.size) >= lag
+    se = np.zeros((period, n_par))
+    for point in range(period):
+        rows = valid & (j == point)
+        p, t = phi[rows], y[rows]
+        dof = p.shape[0] - n_par
+        if dof < 1:
+            raise ValueError(f"u, y: point {point} has no residual degrees of freedom")
+        sigma2 = float(np.sum((t - p @ theta[point]) ** 2) / dof)
+        se[point] = np.sqrt(sigma2 * np.diag(np.linalg.inv(p.T @ p)))
+    return se[:, :model.na], se[:, model.na:]
+
+
 def prediction_error_stats(model, u, y, period, skip=None):
     """Mean and standard deviation of the one-step prediction error at each point, eq. (14).
 

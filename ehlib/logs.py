@@ -90,7 +90,8 @@ def read_log(path, period):
                        f"point 0 and end with a whole period")
     u, y = data[:, 0], data[:, 1]
     if np.ptp(u) == 0:
-        raise LogError(f"{path}: the input is constant ({u[0]!r}): nothing excites the model")
+        raise LogError(f"{path}: the input is constant ({float(u[0])!r}): nothing excites the "
+                       f"model")
     return u, y
 
 

@@ -426,3 +426,69 @@ def reproduction_figures(rep):
         figures["figure6"] = lambda: prediction_errors(
             rep.prediction_comparison(2), labels=("new periodic model", "previous model"))
     return figures
+
+
+def coefficients_against_truth(true, fitted, se=None, axes=None):
+    """The coefficients of a periodic model along the period against the true ones: A_1, A_2
+    (top), B_0, B_1 (bottom); the identified ones with bars of ``se`` (a pair (se_A, se_B) of
+    :func:`ehlib.ident.periodic_standard_errors`, drawn at four standard errors) if given."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 4.6), sharex=True)
+    j = np.arange(true.period)
+    for ax, t, f, s, name in ((axes[0], true.A[:, 1:], fitted.A[:, 1:], None if se is None
+                               else se[0], "A"), (axes[1], true.B, fitted.B, None if se is None
+                                                  else se[1], "B")):
+        for i in range(t.shape[1]):
+            k = i + 1 if name == "A" else i
+            ax.plot(j, t[:, i], "-", color=f"C{i}", lw=1.0, label=f"${name}_{k}$ true")
+            if s is None:
+                ax.plot(j, f[:, i], ".", color=f"C{i}", label=f"${name}_{k}$ identified")
+            else:
+                ax.errorbar(j, f[:, i], yerr=4 * s[:, i], fmt=".", color=f"C{i}", ms=3,
+                            elinewidth=0.6, label=f"${name}_{k}$ identified, ±4 s.e.")
+        ax.legend(ncol=2, fontsize=8)
+    axes[1].set_xlabel("point of the period $j$")
+    return axes
+
+
+def identification_error_grid(table, ax=None):
+    """The largest coefficient error against the periods of data, one line per noise level
+    (``table``: columns ``cycles``, ``noise_um``, ``error``), log-log, with a 1/sqrt(periods)
+    guide."""
+    import matplotlib.pyplot as plt
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.4))
+    for k, (noise, g) in enumerate(table.groupby("noise_um")):
+        ax.loglog(g["cycles"], g["error"], "o-", color=f"C{k}", label=f"noise {noise:g} µm")
+    c = np.array(sorted(table["cycles"].unique()), dtype=float)
+    top = table[table["cycles"] == c[0]]["error"].max()
+    ax.loglog(c, top * np.sqrt(c[0] / c), "k:", lw=1.0, label=r"$\propto 1/\sqrt{\mathrm{periods}}$")
+    ax.set_xlabel("periods of data")
+    ax.set_ylabel("largest coefficient error")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def convergence_against_prediction(rc_measured, rc_predicted_rate, ilc_measured, ilc_predicted,
+                                   axes=None):
+    """Left: the repetitive loop's change of the error from cycle to cycle (norm) on the true
+    plant, with the decay its lifted spectral radius predicts; right: the learning trials' RMS
+    error measured on the true plant and predicted by the lifted trial-domain recursion."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(7, 3.2))
+    k = np.arange(len(rc_measured))
+    axes[0].semilogy(k, rc_measured, "o", ms=4, label="measured")
+    axes[0].semilogy(k, rc_measured[0] * rc_predicted_rate ** k, "k--", lw=1.0,
+                     label="lifted spectral radius")
+    axes[0].set_xlabel("cycle")
+    axes[0].set_ylabel(r"$\|e_{k+1} - e_k\|$")
+    axes[0].legend(fontsize=8)
+    t = np.arange(len(ilc_measured))
+    axes[1].semilogy(t, ilc_measured, "o", ms=4, label="measured")
+    axes[1].semilogy(t, ilc_predicted, "k--", lw=1.0, label="lifted prediction")
+    axes[1].set_xlabel("trial")
+    axes[1].set_ylabel("RMS error")
+    axes[1].legend(fontsize=8)
+    return axes

@@ -265,13 +265,18 @@ NAN = re.compile(r"(?<![\w.])(?:nan|<NA>)(?![\w])", re.IGNORECASE)
 
 
 API = "book/api/"          # the API reference: docstrings, where "NaN" is vocabulary, not a result
+#: sections that show a NaN on purpose: chapter 10's bad logs (a log with a NaN, and its error)
+NAN_ON_PURPOSE = {("notebooks/10-your-own-periodic-system.html",
+                   "A bad log is an error that says what is wrong")}
 
 
 def test_no_nan_in_rendered_text(rendered):
     """NaN in prose, tables or printed outputs is a hole in a result a reader is shown (the API
     reference shows no results: its docstrings say when a function returns NaN)."""
-    found = _offences({p: v for p, v in rendered.items() if not p.startswith(API)}, NAN,
-                      prose_only=False)
+    shown = {p: dict(v, blocks=[b for b in v["blocks"]
+                                if (p, b["heading"]) not in NAN_ON_PURPOSE])
+             for p, v in rendered.items() if not p.startswith(API)}
+    found = _offences(shown, NAN, prose_only=False)
     assert not found, f"{len(found)} NaN shown in the book:\n" + "\n".join(found)
 
 

@@ -147,3 +147,41 @@ def test_the_library_core_imports_nothing_of_the_rig_the_procedure_or_the_plots(
     forbidden = {"ehlib.rig", "ehlib.hydraulics", "ehlib.inner_loop", "ehlib.procedure",
                  "ehlib.plots", "ehlib.variants", "ehlib.designs", "ehlib.evaluation"}
     assert not forbidden & set(loaded), loaded
+
+
+def test_the_command_line_gives_the_chapters_model(tmp_path):
+    """Chapter 10 fits data/periodic_example_log.csv with ehlib.logs.fit_log; python -m ehlib fit
+    on the same file gives the same model, and the chapter's glued error is that model's."""
+    from ehlib import examples
+    from ehlib.params import DATA_DIR
+    from tests.claims import glued_values
+
+    log, s = DATA_DIR / "periodic_example_log.csv", examples.LOG_FIT
+    done = cli("fit", "--csv", log, "--period", s["period"], "--order", s["order"], "--nb",
+               s["nb"], "--delay", s["delay"], "--window", s["window"], "--out", tmp_path / "m.json")
+    assert done.returncode == 0, done.stderr
+    model = ident.load_model(tmp_path / "m.json")
+    assert_same(model, logs.fit_log(log, **s))
+    true = examples.varying_stiffness_model(period=s["period"])
+    chapter = glued_values("10-your-own-periodic-system")
+    assert f"{examples.coefficient_error(model, true):.3f}" == f"{chapter['ex_error']:.3f}"
+
+
+def test_the_chapters_log_is_what_its_script_writes():
+    from ehlib import examples
+    from ehlib.params import DATA_DIR
+
+    true = examples.varying_stiffness_model(period=examples.LOG_FIT["period"])
+    u, y = examples.simulated_log(true, **examples.LOG)
+    u_log, y_log = logs.read_log(DATA_DIR / "periodic_example_log.csv", true.period)
+    assert np.array_equal(u, u_log) and np.array_equal(y, y_log)
+
+
+def test_the_example_plant_is_the_zoh_discretisation_of_its_resonance():
+    from ehlib import examples
+
+    A, B = examples.resonance_arx(2 * np.pi * 40.0, 0.2, 1e-3)
+    w = 2 * np.pi * 40.0
+    tf = control.c2d(control.tf([w ** 2], [1, 2 * 0.2 * w, w ** 2]), 1e-3, "zoh")
+    np.testing.assert_allclose(A, tf.den[0][0], rtol=1e-12)
+    np.testing.assert_allclose(B, tf.num[0][0], rtol=1e-10)
