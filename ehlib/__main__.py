@@ -88,8 +88,9 @@ def _fit(args):
                              window=args.window, periodic=not args.lti)
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)
-    fitted = {"log": pathlib.Path(args.csv).name, "samples": int(sum(1 for _ in open(args.csv)) - 1),
-              "period": args.period, "command": "python -m ehlib fit"}
+    u, _ = logs.read_log(args.csv, args.period)
+    fitted = {"log": pathlib.Path(args.csv).name, "samples": int(u.size), "period": args.period,
+              "command": "python -m ehlib fit"}
     path = model.save(args.out, fitted_on=fitted)
     kind = "time-invariant" if args.lti else f"periodic ({model.period} points)"
     print(f"{kind} ARX model, na {model.na}, nb {model.nb}, delay {model.delay}"

@@ -213,9 +213,9 @@ def evaluate_input(rig, in_xam, reference, cycles=10, settle=3, online=None):
 class Decision:
     """The outcome of :func:`accept`, with the figures it was based on (m).
 
-    ``slack`` is how far the outcome is from a different one, in standard errors of the
+    ``slack`` is how far the outcome is from the other one, in standard errors of the
     difference: the smallest change of one figure (RMS or maximum) that would change
-    ``accepted`` or ``reason``. Below :data:`EDGE` the decision is :attr:`near_threshold`: which
+    ``accepted`` (``nearest`` is the reason it would then have). Below :data:`EDGE` the decision is :attr:`near_threshold`: which
     side it falls is a matter of the noise (and of rounding: another CPU's BLAS may put it on the
     other side), so it is reported as within the noise, not as a finding.
     """
@@ -262,22 +262,23 @@ def _verdict(d_rms, d_max, m_rms, m_max):
 
 
 def _slack(d_rms, d_max, m_rms, m_max, k):
-    """Smallest change of one figure, in standard errors, that changes :func:`_verdict`, and the
-    reason of the outcome it would change to (``(inf, "")`` when no single figure can)."""
-    outcome = _verdict(d_rms, d_max, m_rms, m_max)
+    """Smallest change of one figure, in standard errors, that changes whether :func:`_verdict`
+    accepts, and the reason of the outcome it would change to (``(inf, "")`` when no single
+    figure can). The two reasons for accepting (RMS or maximum lower) are one outcome; so are
+    the two reasons for not accepting."""
+    accepted = _verdict(d_rms, d_max, m_rms, m_max)[0]
     best, nearest = float("inf"), ""
     for axis, value, margin in ((0, d_rms, m_rms), (1, d_max, m_max)):
         se = margin / k if k > 0 and margin > 0 else 0.0
         if se == 0.0:
             continue
         for edge in (-margin, margin):
-            step = 1e-9 * margin
-            moved = edge - step if value >= edge else edge + step
-            point = [d_rms, d_max]
-            point[axis] = moved
-            other = _verdict(point[0], point[1], m_rms, m_max)
-            if other != outcome and abs(value - edge) / se < best:
-                best, nearest = abs(value - edge) / se, other[1]
+            for side in (-1.0, 1.0):               # just below and just above the boundary
+                point = [d_rms, d_max]
+                point[axis] = edge + side * 1e-9 * margin
+                other = _verdict(point[0], point[1], m_rms, m_max)
+                if other[0] != accepted and abs(value - edge) / se < best:
+                    best, nearest = abs(value - edge) / se, other[1]
     return best, nearest
 
 

@@ -454,8 +454,8 @@ class PeriodicARXModel:
         """The lifted system of the periodic model as a python-control ``StateSpace``.
 
         One step of the lifted system is one period: input the N samples of u over the period
-        (``u[0]`` .. ``u[N-1]``), output the N samples of y, state the last max(na, d + nb)
-        samples of y and u before the period; time base ``N * dt``. It is the time-invariant
+        (``u[0]`` .. ``u[N-1]``), output the N samples of y, state the last na samples of y and
+        the last d + nb samples of u before the period; time base ``N * dt``. It is the time-invariant
         system whose transition matrix eq. (16)'s check looks at (for the model alone, without
         a controller); :func:`ehlib.lifted.lifted_stability` closes the loop around it.
         """
@@ -667,7 +667,7 @@ def periodic_standard_errors(model, u, y):
     if y.size % period:
         raise ValueError(f"u, y: length {y.size} is not a whole number of periods of {period}")
     phi, lag = regressors(u, y, model.na, model.nb, model.delay)
-    n_cycles, n_par = y.size // period, model.na + model.nb + 1
+    n_par = model.na + model.nb + 1
     theta = np.concatenate([model.A[:, 1:], model.B], axis=1)
     j = np.arange(y.size) % period
     valid = np.arange(y.size) >= lag
@@ -679,7 +679,8 @@ def periodic_standard_errors(model, u, y):
         if dof < 1:
             raise ValueError(f"u, y: point {point} has no residual degrees of freedom")
         sigma2 = float(np.sum((t - p @ theta[point]) ** 2) / dof)
-        se[point] = np.sqrt(sigma2 * np.diag(np.linalg.inv(p.T @ p)))
+        r_inv = np.linalg.inv(np.linalg.qr(p, mode="r"))      # (P^T P)^-1 = R^-1 R^-T
+        se[point] = np.sqrt(sigma2 * np.sum(r_inv ** 2, axis=1))
     return se[:, :model.na], se[:, model.na:]
 
 

@@ -132,18 +132,18 @@ def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
 
     u, y = read_log(path, period)
     nb = order if nb is None else nb
-    if periodic:
-        cycles = u.size // int(period)
-        need = order + nb + 1
-        if (cycles - 1) * (2 * int(window) + 1) < need:     # the first period lacks history
-            raise LogError(f"{path}: {cycles} periods give too few equations per point for "
-                           f"{need} parameters (order {order}, nb {nb}, window {window}); log "
-                           f"more periods or lower the order")
-        model = ident.fit_periodic_arx(u, y, period=period, na=order, nb=nb, delay=delay,
-                                       window=window)
-    else:
-        model = ident.fit_arx(u, y, na=order, nb=nb, delay=delay)
-    return model
+    cycles, need = u.size // int(period), order + nb + 1
+    if periodic and (cycles - 1) * (2 * int(window) + 1) <= need:   # the first period lacks history
+        raise LogError(f"{path}: {cycles} periods give too few equations per point for "
+                       f"{need} parameters (order {order}, nb {nb}, window {window}); log "
+                       f"more periods or lower the order")
+    try:
+        if periodic:
+            return ident.fit_periodic_arx(u, y, period=period, na=order, nb=nb, delay=delay,
+                                          window=window)
+        return ident.fit_arx(u, y, na=order, nb=nb, delay=delay)
+    except ValueError as exc:                       # e.g. a lag longer than a period
+        raise LogError(f"{path}: {exc}") from None
 
 
 def check_model(model, period=None, mu=1e-2, step=0.5):

@@ -107,25 +107,27 @@ def model_from_dict(data, source="data"):
         kind, delay = data["kind"], int(data["delay"])
         A, B = _array(data["A"]), _array(data["B"])
         na, nb = int(data["na"]), int(data["nb"])
+        if kind == "periodic":
+            period, window = int(data["period"]), int(data.get("window", 0))
+            extra = {"cycles_used": _array(data.get("cycles_used", []), int),
+                     "condition_numbers": _array(data.get("condition_numbers", []))}
+            shape_a, shape_b = (period, na + 1), (period, nb + 1)
+        elif kind == "lti":
+            extra = {"condition_number": float(data.get("condition_number", "nan")),
+                     "prediction_error": _array(data.get("prediction_error", []))}
+            shape_a, shape_b = (na + 1,), (nb + 1,)
+        else:
+            raise ValueError(f"unknown model kind {kind!r} (expected 'lti' or 'periodic')")
     except (KeyError, TypeError, ValueError) as exc:
-        raise ValueError(f"{source}: incomplete model file ({exc})") from None
+        raise ValueError(f"{source}: incomplete or invalid model file ({exc})") from None
+    if A.shape != shape_a or B.shape != shape_b:
+        raise ValueError(f"{source}: A {A.shape} and B {B.shape} do not match the orders "
+                         f"(na {na}, nb {nb}{f', period {period}' if kind == 'periodic' else ''})")
+    if not np.all(A[..., 0] == 1.0):
+        raise ValueError(f"{source}: A[..., 0] must be 1 (A(q^-1) = 1 + A_1 q^-1 + ...)")
     if kind == "periodic":
-        period = int(data.get("period", -1))
-        if A.shape != (period, na + 1) or B.shape != (period, nb + 1):
-            raise ValueError(f"{source}: A {A.shape} and B {B.shape} do not match period "
-                             f"{period}, na {na}, nb {nb}")
-        return PeriodicARXModel(A=A, B=B, delay=delay,
-                                cycles_used=_array(data.get("cycles_used", []), int),
-                                condition_numbers=_array(data.get("condition_numbers", [])),
-                                window=int(data.get("window", 0)))
-    if kind == "lti":
-        if A.shape != (na + 1,) or B.shape != (nb + 1,):
-            raise ValueError(f"{source}: A {A.shape} and B {B.shape} do not match na {na}, "
-                             f"nb {nb}")
-        cond = data.get("condition_number", "nan")
-        return ARXModel(A=A, B=B, delay=delay, condition_number=float(cond),
-                        prediction_error=_array(data.get("prediction_error", [])))
-    raise ValueError(f"{source}: unknown model kind {kind!r} (expected 'lti' or 'periodic')")
+        return PeriodicARXModel(A=A, B=B, delay=delay, window=window, **extra)
+    return ARXModel(A=A, B=B, delay=delay, **extra)
 
 
 def load_model(path):

@@ -64,9 +64,11 @@ def test_a_changed_setting_fails_the_comparison(executed, shown, change):
     design, no longer executes: with order 3 the learning drives the rig out of its range, and
     the chapter's Figure 5 has no result to show)."""
     fresh, seconds, error = executed[(f"changed: {change}", CHANGED.stem)]
-    if error is not None:
+    if change.startswith("model order") and error is not None:
+        assert "learning_result" in error, error[-2000:]      # Figure 5's cell, nothing earlier
         print(f"{change}: chapter 6 no longer executes ({error.strip().splitlines()[-1][:120]})")
         return
+    assert error is None, f"chapter 6 with {change} failed to execute:\n{error[-2000:]}"
     committed = json.loads(CHANGED.read_text())
     problems, compared = claims.compare(CHANGED.stem, committed, fresh, shown)
     print(f"{change}: {len(problems)} of {compared} claims of chapter 6 differ: {problems[:3]}")

@@ -67,14 +67,19 @@ def load_tolerances(path=TOLERANCE_FILE):
             tol = Tolerance(row["notebook"], row["quantity"], float(row["absolute"] or 0),
                             float(row["relative"] or 0), row["spread"], row["reason"],
                             float(row.get("factor") or 0))
+            if (tol.notebook, tol.quantity) in out:
+                raise ValueError(f"{path}: {tol.notebook}, {tol.quantity} is named twice")
             out[(tol.notebook, tol.quantity)] = tol
     return out
 
 
 def _decimals(text):
-    """Digits after the decimal point of a number as it is written."""
-    mantissa = re.split(r"[eE]", text)[0]
-    return len(mantissa.split(".")[1]) if "." in mantissa else 0
+    """The decimal place of the last digit of a number as it is written: 2 for "0.99", 0 for
+    "164", 7 for "2.5e-07" (its unit is 10**-7)."""
+    parts = re.split(r"[eE]", text, maxsplit=1)
+    mantissa, exponent = parts[0], int(parts[1]) if len(parts) > 1 else 0
+    places = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    return places - exponent
 
 
 def prose_decimals(texts):
@@ -215,7 +220,8 @@ class Comparison:
             return
         named = self.tolerances.get((self.notebook, quantity)) or self.tolerances.get(("*", quantity))
         if named is not None and named.factor:
-            if not (old > 0 and new > 0 and 1 / named.factor <= new / old <= named.factor):
+            same_sign = (old > 0 and new > 0) or (old < 0 and new < 0)
+            if not (old == new or (same_sign and 1 / named.factor <= new / old <= named.factor)):
                 self.problems.append(f"{label or quantity}: {new_text} against the committed "
                                      f"{old_text} (within a factor {named.factor:g})")
             return
@@ -247,9 +253,10 @@ class Comparison:
             self.compared += 1
             if old_v is not new_v:
                 self.problems.append(f"{name}: {new} against the committed {old}")
-        elif isinstance(old_v, int) and isinstance(new_v, int):
+        elif isinstance(old_v, int) or isinstance(new_v, int):
             self.compared += 1          # a count, an index, a setting: discrete, so exact
-            if old_v != new_v:
+            if not (isinstance(old_v, (int, float)) and isinstance(new_v, (int, float))
+                    and float(old_v).is_integer() and old_v == new_v):
                 self.problems.append(f"{name}: {new_v} against the committed {old_v} (a count)")
         elif isinstance(old_v, (int, float)) and isinstance(new_v, (int, float)):
             self.number(name, old, str(new_v))
@@ -266,7 +273,11 @@ class Comparison:
             for c, (a, b) in enumerate(zip(old_row, new_row)):
                 column = header[c] if r and c < len(header) else "header"
                 where = f"{label}, {old_row[0]} / {column}"
-                if _NUMBER.fullmatch(a.strip()) and _NUMBER.fullmatch(b.strip()):
+                if r == 0 or c == 0:            # headers and row labels: word for word
+                    self.compared += 1
+                    if " ".join(a.split()) != " ".join(b.split()):
+                        self.problems.append(f"{where}: label {b!r} against the committed {a!r}")
+                elif _NUMBER.fullmatch(a.strip()) and _NUMBER.fullmatch(b.strip()):
                     self.number(column, a.strip(), b.strip(), where)
                 else:
                     self.text(column, a, b, where)
@@ -314,6 +325,10 @@ def compare_rows(source, committed, fresh, columns, decimals=0, label="design"):
         return [f"{source}: {len(fresh)} rows rerun against {len(committed)} in the file"]
     for (_, old), (_, new) in zip(committed.iterrows(), fresh.iterrows()):
         where = f"{old.get(label, '')}, seed {old.get('seed', '')}, {old.get('stage', '')}"
+        keys = [k for k in (label, "seed", "stage", "variant") if k in committed.columns]
+        if [old[k] for k in keys] != [new[k] for k in keys]:
+            cmp.problems.append(f"{where}: rerun as {[new[k] for k in keys]}")
+            continue
         for column in columns:
             places = decimals.get(column, 0) if isinstance(decimals, dict) else int(decimals)
             quantity = f"{old.get(label, '')}: {column}"

@@ -3,9 +3,12 @@ what it lets pass and what it catches, on small notebooks made here."""
 import json
 
 import nbformat
+import pandas as pd
 import pytest
 
 from tests import claims, reexecute
+
+ROOT = claims.ROOT
 
 
 def notebook(glue=(), table=None, text=None):
@@ -106,6 +109,47 @@ def test_every_named_tolerance_has_its_spread_and_reason_and_names_a_real_quanti
             assert quantity in glue or quantity in headers, f"{where}: no quantity {quantity!r}"
         else:
             assert where in ("variant_study.csv", "seed_study.csv"), where
+            design, _, column = quantity.partition(": ")
+            stored = pd.read_csv(ROOT / "data" / where)
+            assert column in stored.columns and design in set(stored.design), quantity
+
+
+def test_a_factor_tolerance_bounds_both_ways_and_keeps_the_sign():
+    tol = {("nb", "rho"): claims.Tolerance("nb", "rho", 0, 0, "27-124", "why", factor=10)}
+    old = notebook(glue=[("rho", "123.5")])
+    assert not problems(old, notebook(glue=[("rho", "27.4")]), tolerances=tol)
+    assert problems(old, notebook(glue=[("rho", "0.9")]), tolerances=tol)      # stable now
+    assert problems(old, notebook(glue=[("rho", "-123.5")]), tolerances=tol)
+
+
+def test_labels_shapes_and_checked_cells_must_not_change():
+    table = [["", "max (µm)"], ["iteration 1", "67"]]
+    old = notebook(table=table)
+    assert problems(old, notebook(table=[["", "max (µm)"], ["iteration 2", "67"]]))
+    assert problems(old, notebook(table=[["", "RMS (µm)"], ["iteration 1", "67"]]))
+    assert problems(old, notebook(table=table + [["iteration 2", "68"]]))
+    assert problems(old, notebook())                       # the table is gone
+    assert problems(old, json.loads(json.dumps(dict(old, cells=[]))))
+
+
+def test_an_integer_against_a_float_is_a_difference():
+    assert problems(notebook(glue=[("trials", "90")]), notebook(glue=[("trials", "90.9")]))
+
+
+def test_decimals_of_a_number_as_written():
+    assert [claims._decimals(t) for t in ("0.99", "164", "2.5e-07", "1e-06")] == [2, 0, 8, 6]
+
+
+def test_study_rows_are_compared_cell_by_cell_and_by_their_keys():
+    old = pd.DataFrame({"design": ["paper"], "seed": [1], "stage": ["nominal"],
+                        "max_error_um": [67.4], "verdict": ["accepted"]})
+    same = old.assign(max_error_um=[67.9])
+    assert not claims.compare_rows("seed_study.csv", old, same, ["max_error_um", "verdict"])
+    assert claims.compare_rows("seed_study.csv", old, old.assign(max_error_um=[69.0]),
+                               ["max_error_um"])
+    assert claims.compare_rows("seed_study.csv", old, old.assign(seed=[2]), ["max_error_um"])
+    assert claims.compare_rows("seed_study.csv", old, old.assign(verdict=["within the noise"]),
+                               ["verdict"])
 
 
 @pytest.mark.parametrize("environ, machine, second", [
