@@ -242,11 +242,13 @@ class Decision:
         return "accepted" if self.accepted else "not accepted"
 
 
-#: A decision closer than this to another outcome, in standard errors of the difference, is on a
-#: knife edge. One standard error: on this rig, rounding acts like noise (a difference in the last
-#: digits of a learnt input moves one reading across a 0.6 µm step of the encoder, and from there
-#: the learning trials on the rig follow another noise path), and between two BLAS kernel sets the
-#: slack of the same decision was seen to move by up to 0.44 standard errors (the notes).
+#: A decision closer than this to the other verdict, in standard errors of the difference, is on
+#: a knife edge. One standard error: on this rig rounding can act like noise (a difference in the
+#: last digits of a learnt input can move one reading across a 0.6 µm step of the encoder, and
+#: the learning trials on the rig then follow another noise path). Between six BLAS kernel sets
+#: (data/fp_spread.csv, seeds 0-4) the slack of the same decision moved by up to 0.5 standard
+#: errors for the headline design, and by up to 1.9 for the paper design's first result, whose
+#: runs differ by several per cent; none of those twenty verdicts changed.
 EDGE = 1.0
 
 
