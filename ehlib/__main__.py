@@ -82,13 +82,13 @@ def _fit(args):
 
     from . import ident, logs
 
+    u, y = logs.read_log(args.csv, args.period)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ident.PoorExcitationWarning)
-        model = logs.fit_log(args.csv, args.period, args.order, args.delay, nb=args.nb,
-                             window=args.window, periodic=not args.lti)
+        model = logs.fit_data(u, y, args.period, args.order, args.delay, nb=args.nb,
+                              window=args.window, periodic=not args.lti, source=args.csv)
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)
-    u, _ = logs.read_log(args.csv, args.period)
     fitted = {"log": pathlib.Path(args.csv).name, "samples": int(u.size), "period": args.period,
               "command": "python -m ehlib fit"}
     path = model.save(args.out, fitted_on=fitted)

@@ -241,6 +241,12 @@ class Decision:
             return "within the noise"
         return "accepted" if self.accepted else "not accepted"
 
+    @property
+    def summary(self):
+        """The verdict with its reason ("accepted - RMS error lower beyond the noise"); a verdict
+        within the noise alone, its reason being as uncertain as its side."""
+        return self.verdict if self.near_threshold else f"{self.verdict} - {self.reason}"
+
 
 #: A decision closer than this to the other verdict, in standard errors of the difference, is on
 #: a knife edge. One standard error: on this rig rounding can act like noise (a difference in the

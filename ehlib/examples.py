@@ -99,6 +99,19 @@ def coefficient_error(model, true):
     return float(max(np.max(np.abs(model.A - true.A)), np.max(np.abs(model.B - true.B))))
 
 
+def worst_standard_errors(model, true, se):
+    """The largest coefficient error of ``model`` against ``true`` in standard errors ``se``
+    (the pair (se_A, se_B) of :func:`ehlib.ident.periodic_standard_errors`)."""
+    se_a, se_b = se
+    return float(max(np.max(np.abs(model.A[:, 1:] - true.A[:, 1:]) / se_a),
+                     np.max(np.abs(model.B - true.B) / se_b)))
+
+
+def natural_frequencies(model, dt):
+    """The natural frequency of each point's poles, Hz: the largest pole angle over 2 pi dt."""
+    return np.array([np.angle(np.roots(a)).max() for a in model.A]) / (2 * np.pi * dt)
+
+
 def geometric_rate(values, first, last):
     """The per-step factor of a geometric decay fitted to ``values[first:last]`` (least squares
     on the logarithm): the measured counterpart of a spectral radius."""
@@ -130,11 +143,9 @@ def identification_grid(true, cycles=(10, 30, 100, 300), noises=(1e-6, 1e-5, 1e-
         for n in cycles:
             u, y = simulated_log(true, n, amplitude=LOG["amplitude"], noise=noise, seed=seed)
             fit = fit_periodic_arx(u, y, true.period, true.na, true.nb, true.delay)
-            se_a, se_b = periodic_standard_errors(fit, u, y)
-            z = max(np.max(np.abs(fit.A[:, 1:] - true.A[:, 1:]) / se_a),
-                    np.max(np.abs(fit.B - true.B) / se_b))
+            z = worst_standard_errors(fit, true, periodic_standard_errors(fit, u, y))
             rows.append({"cycles": int(n), "noise_um": noise * 1e6,
-                         "error": coefficient_error(fit, true), "worst_se": float(z)})
+                         "error": coefficient_error(fit, true), "worst_se": z})
     return pd.DataFrame(rows)
 
 

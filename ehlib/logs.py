@@ -128,13 +128,19 @@ def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
     LogError
         A bad log, or too few periods for the order.
     """
+    u, y = read_log(path, period)
+    return fit_data(u, y, period, order, delay, nb=nb, window=window, periodic=periodic,
+                    source=path)
+
+
+def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, source="data"):
+    """:func:`fit_log` on data already read (``source`` names them in the errors)."""
     from . import ident
 
-    u, y = read_log(path, period)
     nb = order if nb is None else nb
     cycles, need = u.size // int(period), order + nb + 1
     if periodic and (cycles - 1) * (2 * int(window) + 1) <= need:   # the first period lacks history
-        raise LogError(f"{path}: {cycles} periods give too few equations per point for "
+        raise LogError(f"{source}: {cycles} periods give too few equations per point for "
                        f"{need} parameters (order {order}, nb {nb}, window {window}); log "
                        f"more periods or lower the order")
     try:
@@ -143,7 +149,7 @@ def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
                                           window=window)
         return ident.fit_arx(u, y, na=order, nb=nb, delay=delay)
     except ValueError as exc:                       # e.g. a lag longer than a period
-        raise LogError(f"{path}: {exc}") from None
+        raise LogError(f"{source}: {exc}") from None
 
 
 def check_model(model, period=None, mu=1e-2, step=0.5):

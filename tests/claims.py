@@ -104,8 +104,10 @@ def book_prose():
     """``(stem, markdown)`` of every notebook's markdown cells and of the prose pages."""
     import json
 
+    from tests.reexecute import NOTEBOOKS
+
     texts = []
-    for path in sorted((ROOT / "notebooks").glob("*.ipynb")) + sorted((ROOT / "book").glob("*.ipynb")):
+    for path in NOTEBOOKS:
         nb = json.loads(path.read_text())
         texts.append((path.stem, "\n".join("".join(c["source"]) for c in nb["cells"]
                                            if c["cell_type"] == "markdown")))
@@ -156,8 +158,9 @@ def claims(nb):
     """The claims of a notebook (an nbformat dict): ``(glue, outputs)``.
 
     ``glue`` maps each glued name to the text of its value (a Python literal); ``outputs`` lists,
-    for each checked cell in order, its outputs as ``("table", rows)``, ``("text", text)``; the
-    ``name = value`` printouts of glue are left out (the records are compared instead).
+    for each checked cell in order, its outputs as ``("table", rows)``, ``("text", text)``, and
+    last what it printed, as one text (the kernel splits its output into chunks as it likes); the
+    ``name = value`` printouts of glued names are left out (the records are compared instead).
     """
     glue, outputs = {}, []
     names = {o.get("metadata", {}).get("scrapbook", {}).get("name") for cell in nb["cells"]
@@ -166,7 +169,7 @@ def claims(nb):
         if cell["cell_type"] != "code":
             continue
         checked = CHECK_TAG in cell.get("metadata", {}).get("tags", [])
-        cell_out = []
+        cell_out, printed = [], []
         for out in cell.get("outputs", []):
             data = out.get("data", {})
             if GLUE_MIME in data:
@@ -176,10 +179,7 @@ def claims(nb):
             if not checked:
                 continue
             if out["output_type"] == "stream" and out.get("name") == "stdout":
-                lines = [l for l in "".join(out["text"]).splitlines()
-                         if l.strip() and l.split(" = ", 1)[0].strip() not in names]
-                if lines:
-                    cell_out.append(("text", "\n".join(lines)))
+                printed.append("".join(out["text"]))     # one text: the kernel splits it anyhow
             elif out["output_type"] in ("execute_result", "display_data"):
                 rows = _table("".join(data["text/html"])) if "text/html" in data else None
                 if rows is not None:
@@ -188,6 +188,10 @@ def claims(nb):
                     cell_out.append(("text", "".join(data["text/plain"])))
             elif out["output_type"] == "error":
                 cell_out.append(("text", f"{out['ename']}: {out['evalue']}"))
+        lines = [l for l in "".join(printed).splitlines()
+                 if l.strip() and l.split(" = ", 1)[0].strip() not in names]
+        if lines:
+            cell_out.append(("text", "\n".join(lines)))
         if checked:
             outputs.append(cell_out)
     return glue, outputs

@@ -14,7 +14,7 @@ import re
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb")) + sorted((ROOT / "book").glob("*.ipynb"))
+from tests.reexecute import NOTEBOOKS  # noqa: E402  (the notebooks and the notes notebook)
 
 _NUM_S = r"\d+(?:\.\d+)?\s*(?:s|sec|secs|seconds|ms|min|minutes)\b"
 TIMING = re.compile(
