@@ -53,7 +53,13 @@ def resonance_arx(omega_n, zeta, dt):
     return np.array([1.0, a1, a2]), np.array([b0, b1])
 
 
-def varying_stiffness_model(period=50, dt=1e-3, f0=40.0, zeta=0.2, depth=0.5):
+#: The relative stiffness variation along the cycle of the example's machine.
+DEPTH = 0.5
+#: The bound chapter 10 states for the identified coefficients: within this many standard errors.
+BOUND_SE = 4.0
+
+
+def varying_stiffness_model(period=50, dt=1e-3, f0=40.0, zeta=0.2, depth=DEPTH):
     """The true periodic ARX model of the example (module docstring).
 
     Parameters
@@ -163,7 +169,9 @@ def convergence(true, fitted, reference, rc_cycles=12, trials=30, mu=1e-2, step=
       recursion ``e_{k+1} = (I - step G_true K) e_k`` started from the first trial's error;
       ``ilc_rate``, ``ilc_rate_predicted``: the mean factor per trial over the run of each;
       ``ilc_radius``: the spectral radius of that recursion (it is 1 to many digits: the
-      directions the plant barely moves, near the Nyquist frequency, are barely learnt).
+      directions the plant barely moves, near the Nyquist frequency, are barely learnt);
+      ``gain_ratio``: the smallest over the largest singular value of the true G;
+    * ``mu``, ``step``, ``hold``: the learning's settings.
     """
     from . import learning, lifted, repetitive
 
@@ -183,7 +191,9 @@ def convergence(true, fitted, reference, rc_cycles=12, trials=30, mu=1e-2, step=
         predicted.append(np.sqrt(np.mean(e ** 2)))
         e = recursion @ e
     predicted = np.array(predicted)
-    return {"rc_change": change, "rc_radius": float(radius),
+    gain = np.linalg.svd(learning.lifted_operator(true), compute_uv=False)
+    return {"mu": mu, "step": step, "hold": hold, "gain_ratio": float(gain.min() / gain.max()),
+            "rc_change": change, "rc_radius": float(radius),
             "rc_rate": geometric_rate(change, 1, rc_cycles - 1),
             "ilc_rms": measured, "ilc_predicted": predicted,
             "ilc_rate": float((measured[-1] / measured[0]) ** (1 / (trials - 1))),
