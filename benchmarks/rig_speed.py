@@ -7,7 +7,6 @@ accuracy (both within the encoder resolution of a 40-substep RK4 reference). The
 
 Run: ``python benchmarks/rig_speed.py``
 """
-import math
 import time
 
 import numpy as np

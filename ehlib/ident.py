@@ -621,13 +621,19 @@ def fit_periodic_arx(u, y, period, na, nb, delay, window=0):
     target = np.where(valid, y, 0.0)
     phi_j = phi.reshape(n_cycles, period, n_par).transpose(1, 0, 2)   # (period, cycles, n_par)
     y_j = target.reshape(n_cycles, period).T                           # (period, cycles)
-    if window:
-        shifts = range(-window, window + 1)
-        phi_j = np.concatenate([np.roll(phi_j, -s, axis=0) for s in shifts], axis=1)
-        y_j = np.concatenate([np.roll(y_j, -s, axis=0) for s in shifts], axis=1)
     q, r = np.linalg.qr(phi_j)
-    theta = np.linalg.solve(r, np.einsum("jcp,jc->jp", q, y_j)[..., None])[..., 0]
-    sv = np.linalg.svd(phi_j, compute_uv=False)
+    z = np.einsum("jcp,jc->jp", q, y_j)
+    if window:
+        # the pooled equations of the points j-w .. j+w have the same least-squares solution as
+        # their stacked triangular factors (phi = Q R, so ||phi theta - y|| differs from
+        # ||R theta - Q^T y|| by a constant): one small QR per point instead of a tall one
+        shifts = range(-window, window + 1)
+        r_w = np.concatenate([np.roll(r, -s, axis=0) for s in shifts], axis=1)
+        z_w = np.concatenate([np.roll(z, -s, axis=0) for s in shifts], axis=1)
+        q, r = np.linalg.qr(r_w)
+        z = np.einsum("jcp,jc->jp", q, z_w)
+    theta = np.linalg.solve(r, z[..., None])[..., 0]
+    sv = np.linalg.svd(r, compute_uv=False)           # the singular values of the regressors
     cond = sv[:, 0] / sv[:, -1]
     if not np.all(np.isfinite(cond)) or cond.max() > ILL_CONDITIONED:
         warnings.warn(f"fit_periodic_arx: largest per-point condition number {cond.max():.3g}: "

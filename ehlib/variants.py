@@ -23,7 +23,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from . import cam, hydraulics, inner_loop
+from . import cam, inner_loop
 from .params import load_rig_parameters, rig_variants, variant_overrides
 from .rig import simulate
 
@@ -178,7 +178,7 @@ def baseline_facts(name, seed=0):
     """The Section 3 baseline on the variant ``name`` and the load while it tracks (plain dict).
 
     ``table``: one dict per cam (``amplitude_mm``, ``max_error_um``, ``rms_error_um``,
-    ``nonrepeatable_rms_um``) from :func:`ehlib.procedure.run_baseline` (``seed``);
+    ``nonrepeatable_rms_um``) from :func:`ehlib.baseline.run_baseline` (``seed``);
     ``growth``: the 11.4 mm max error over the 9.6 mm one (the paper's is 2.3). Then a run of the
     physics with the 11.4 mm case's steady-state input ``in_nom``, the piston now tracking the
     cam: at the piston's peak, ``tracked_nose_load`` (|p_A - p_B| / p_s), and over the revolution
@@ -234,7 +234,7 @@ PAPER_LIKE_GROWTH = 1.8
 #: The paper's design "improves the error" on a variant when its median RMS error after two
 #: iterations is below this fraction of the nominal's (a gain beyond the spread over seeds).
 PAPER_DESIGN_GAIN = 0.95
-STUDY_DESIGNS = ("paper", "learning")
+STUDY_DESIGNS = ("paper", "paper-selected", "learning")
 
 
 def study_job(job):
@@ -276,8 +276,9 @@ def claims(study_table, growth):
     * the periodic model predicts better than the time-invariant one near the nose (held-out,
       median over seeds, the headline design's and the paper's models);
     * the iterations improve the error: the headline design's second stage below the nominal in
-      RMS and maximum on every seed (and, separately, the paper's own design: its median RMS after
-      two iterations below :data:`PAPER_DESIGN_GAIN` of the nominal's);
+      RMS and maximum on every seed (and, separately, the paper's own design and the paper's method
+      with its structure chosen from data: the median RMS after two iterations below
+      :data:`PAPER_DESIGN_GAIN` of the nominal's);
     * the error grows faster than the amplitude: growth above 11.4 / 9.6; and about as fast as
       the paper's (410 / 180 = 2.3): growth of at least :data:`PAPER_LIKE_GROWTH`.
     Returns a DataFrame, one row a claim, one column a variant ("held" / "not held").
@@ -296,10 +297,12 @@ def claims(study_table, growth):
         improved = ((h[("rms_error_um", "iteration 2")] < h[("rms_error_um", "nominal")])
                     & (h[("max_error_um", "iteration 2")] < h[("max_error_um", "nominal")])).all()
         col["the iterations improve the error (headline design, every seed)"] = bool(improved)
-        p = g[g.design == "paper"].groupby("stage")["rms_error_um"].median()
-        col[f"the iterations improve the error (the paper's design: median RMS after two "
-            f"iterations below {PAPER_DESIGN_GAIN:.0%} of the nominal)"] = bool(
-            p["iteration 2"] < PAPER_DESIGN_GAIN * p["nominal"])
+        for design, label in (("paper", "the paper's design"),
+                              ("paper-selected", "the paper's method, structure chosen from data")):
+            p = g[g.design == design].groupby("stage")["rms_error_um"].median()
+            col[f"the iterations improve the error ({label}: median RMS after two "
+                f"iterations below {PAPER_DESIGN_GAIN:.0%} of the nominal)"] = bool(
+                p["iteration 2"] < PAPER_DESIGN_GAIN * p["nominal"])
         col["the error grows faster than the amplitude"] = bool(growth[variant] > amplitude_ratio)
         col[f"the error grows about as fast as the paper's (growth >= {PAPER_LIKE_GROWTH})"] = bool(
             growth[variant] >= PAPER_LIKE_GROWTH)

@@ -6,7 +6,6 @@ a header ``input,output``, SI units, whole periods, the first sample at point 0.
 
 Run: ``python scripts/periodic_example_log.py``
 """
-import numpy as np
 
 from ehlib import examples
 from ehlib.params import DATA_DIR
