@@ -249,12 +249,11 @@ class Decision:
 
 
 #: A decision closer than this to the other verdict, in standard errors of the difference, is on
-#: a knife edge. One standard error: on this rig rounding can act like noise (a difference in the
-#: last digits of a learnt input can move one reading across a 0.6 µm step of the encoder, and
-#: the learning trials on the rig then follow another noise path). Between six BLAS kernel sets
-#: (data/fp_spread.csv, seeds 0-4) the slack of the same decision moved by up to 0.5 standard
-#: errors for the headline design, and by up to 1.9 for the paper design's first result, whose
-#: runs differ by several per cent; none of those twenty verdicts changed.
+#: a knife edge: which side it falls is a matter of the noise of the two measurements. One
+#: standard error. (Rounding once acted like noise too: before the controllers were stored as a
+#: target holds them, ehlib.target, the slack of the same decision moved by up to 1.9 standard
+#: errors between six BLAS kernel sets; now the rig runs the same controller on each, and
+#: data/fp_spread.csv shows no difference at all for seeds 0-4.)
 EDGE = 1.0
 
 

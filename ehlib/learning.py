@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .ident import ARXModel, PeriodicARXModel
+from .target import matvec, stored
 
 
 def _periodic(model, period):
@@ -210,8 +211,10 @@ class NormOptimalILC:
         self.penalty = self.mu * self.norm ** 2          # on the change du
         self.input_penalty = self.rho * self.norm ** 2   # on delta_in + du
         inverse = np.linalg.inv(G.T @ G + (self.penalty + self.input_penalty) * np.eye(self.N))
-        self.gain = inverse @ G.T                         # K: from the error
-        self.leak = self.input_penalty * inverse          # L: from the input itself
+        # K from the error and L from the input itself, stored as the rig's real-time target
+        # holds them (ehlib.target.stored): the same gains on every machine
+        self.gain = stored(inverse @ G.T)
+        self.leak = stored(self.input_penalty * inverse)
         self.bounds = None
         if bounds is not None:
             try:
@@ -260,7 +263,7 @@ class NormOptimalILC:
         e = _finite_vector("e", e, self.N)
         step = self.step if step is None else _check_step(step)
         if self.bounds is None:
-            return delta_in + step * (self.gain @ e - self.leak @ delta_in)
+            return delta_in + step * (matvec(self.gain, e) - matvec(self.leak, delta_in))
         from scipy.optimize import lsq_linear
 
         lower, upper = self.bounds
@@ -327,14 +330,14 @@ class OnlineLearning:
             raise ValueError(f"gain: must lie in (0, 2), got {gain}")
         if not (np.isfinite(forget) and 0 < forget <= 1):
             raise ValueError(f"forget: must lie in (0, 1], got {forget}")
-        self.K, self.gain, self.forget = K, gain, forget
+        self.K, self.gain, self.forget = stored(K), gain, forget
         self.N = K.shape[0]
 
     def update(self, v, e):
         """The correction of the next period from this one's correction ``v`` and error ``e``."""
         v = _finite_vector("v", v, self.N)
         e = _finite_vector("e", e, self.N)
-        return self.forget * v + self.gain * (self.K @ e)
+        return self.forget * v + self.gain * matvec(self.K, e)
 
     def spectral_radius(self, G):
         """Spectral radius of ``forget I - gain K G``, the period-to-period map of the correction

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .ident import ARXModel, PeriodicARXModel, arx_recursion
+from .target import rowwise_dot, stored
 
 
 def q_filter_taps(order=4):
@@ -192,7 +193,7 @@ class RepetitiveController:
         if scheduling not in ("output", "input"):
             raise ValueError(f"scheduling: expected 'output' or 'input', got {scheduling!r}")
         self.scheduling = scheduling
-        self.W = self._weights()
+        self.W = stored(self._weights())
 
     def _weights(self):
         """W[k, l]: weight of e(k + L - l) in the correction w(k), for each phase k of the period."""
@@ -210,18 +211,29 @@ class RepetitiveController:
     def corrections(self, e, k_from, k_to):
         """w(k) = sum_l W[k mod N, l] e(k + L - l) for k in [k_from, k_to); e before 0 is zero."""
         k = np.arange(k_from, k_to)
-        idx = k[:, None] + self.L - np.arange(self.M.shape[1])[None, :]
-        vals = np.where(idx >= 0, e[np.clip(idx, 0, None)], 0.0)
-        return np.einsum("kl,kl->k", self.W[k % self.N], vals)
+        width = self.M.shape[1]
+        lo, hi = k_from + self.L - width + 1, k_to + self.L
+        vals = _windows(e[max(lo, 0):max(hi, 0)], lo, hi, width, reverse=True)
+        return rowwise_dot(self.W[k % self.N], vals)
 
     def inputs(self, u_rep, w, k_from, k_to):
         """u_rep(k) = sum_i q_i [u_rep + w](k - N + i) for k in [k_from, k_to) (before 0: zero)."""
-        k = np.arange(k_from, k_to)
-        idx = k[:, None] - self.N + np.arange(-self.q_half, self.q_half + 1)[None, :]
-        ok = idx >= 0
-        safe = np.clip(idx, 0, None)
-        vals = np.where(ok, u_rep[safe] + w[safe], 0.0)
-        return vals @ self.q[::-1]
+        lo = k_from - self.N - self.q_half
+        hi = k_to - self.N + self.q_half
+        a, b = max(lo, 0), max(hi, 0)
+        vals = _windows(u_rep[a:b] + w[a:b], lo, hi, self.q.size)
+        return rowwise_dot(np.broadcast_to(self.q[::-1], vals.shape), vals)
+
+
+def _windows(seg, lo, hi, width, reverse=False):
+    """Rows ``[x(i), ..., x(i + width - 1)]`` (reversed with ``reverse``) for i = lo .. hi - width
+    of a signal x that is zero before 0, given ``seg`` = x(max(lo, 0) .. hi - 1): the sliding
+    windows of the correction and of the Q filter, as one gather."""
+    if lo < 0:
+        seg = np.concatenate([np.zeros(min(-lo, hi - lo)), seg])
+    rows = hi - lo - width + 1
+    cols = np.arange(width)[::-1] if reverse else np.arange(width)
+    return seg[np.arange(rows)[:, None] + cols[None, :]]
 
 
 @dataclass
@@ -371,7 +383,8 @@ def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
     Runs the controller for ``model`` (or the given ``controller``) on the model itself with the
     perturbed reference for 20, 40, 80, ... cycles (each run from rest) until the input changes by
     less than ``tol`` times its peak from one cycle to the next, or ``max_cycles`` is reached.
-    Returns ``(delta_in_ff, result)``: the converged one-period input and the :class:`LoopResult`
+    Returns ``(delta_in_ff, result)``: the converged one-period input, as a real-time target
+    would store it (:func:`ehlib.target.stored`), and the :class:`LoopResult`
     of the last run, with two added attributes, ``cycles_total`` (its length) and ``converged``.
 
     Parameters
@@ -426,7 +439,7 @@ def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
         n = min(2 * n, max_cycles)
     res.cycles_total = n
     res.converged = bool(change <= tol * peak)
-    return res.input[-1].copy(), res
+    return stored(res.input[-1]), res
 
 
 def tracking_metrics(error, last=10):

@@ -39,7 +39,8 @@ def test_one_exact_update_with_vanishing_penalty_and_unit_step_cancels_the_error
     plant = rc.model_plant(model, 40 * 6)
     result = learning.run_learning(plant, law, r_delta, trials=2, hold=3)
     # the second trial runs the updated input: its periods after the first track r_delta
-    np.testing.assert_allclose(result.error[4:], 0.0, atol=1e-6)
+    # to the resolution the gain is stored in (ehlib.target.stored: 1e-6 of its largest entry)
+    np.testing.assert_allclose(result.error[4:], 0.0, atol=1e-5)
     assert np.sqrt(np.mean(result.error[1] ** 2)) > 0.1          # the first trial did not
 
 
@@ -165,7 +166,8 @@ def test_the_online_loop_is_stable_on_its_model_and_follows_a_slow_drift():
     assert online.spectral_radius(G) < 1
     s = np.linalg.svd(G, compute_uv=False)           # K G has eigenvalues s^2 / (s^2 + mu ||G||^2)
     expected = np.max(np.abs(0.9 - 0.6 * s ** 2 / (s ** 2 + law.penalty)))
-    assert online.spectral_radius(G) == pytest.approx(expected, rel=1e-9)
+    # to the precision the gain is stored in (ehlib.target.stored): 1e-6 of its largest entry
+    assert online.spectral_radius(G) == pytest.approx(expected, rel=1e-6)
     reference = 1e-4 * np.sin(2 * np.pi * np.arange(40) / 40)
     u = np.linalg.solve(G, reference)                   # the exact input: only the drift is left
     fixed = evaluate_input(_DriftingModelRig(G, 1), u, reference, cycles=200, settle=10)

@@ -1,8 +1,9 @@
 """Property tests (hypothesis): random stable periodic systems, orders, delays and periods."""
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from ehlib import ident, lifted, repetitive as rc
+from ehlib import ident, lifted, repetitive as rc, target
 
 SETTINGS = settings(max_examples=25, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -58,6 +59,14 @@ def test_controller_shapes_and_lti_special_case(period, na, nb, delay, seed, sch
     assert ctrl.horizon == period - ctrl.L - 4
     lti = model.point(0)
     a = rc.RepetitiveController(lti, period=period, scheduling=scheduling)
-    np.testing.assert_allclose(a.W, np.tile(a.M[0], (period, 1)), atol=1e-14)
+    # every phase the same weights, the LTI inverse as a target stores it (ehlib.target.stored)
+    assert np.array_equal(a.W, np.tile(a.W[0], (period, 1)))
+    np.testing.assert_allclose(a.W[0], a.M[0], rtol=0,
+                               atol=np.max(np.abs(a.M)) * 2.0 ** -target.TABLE_BITS)
     verdict = lifted.lifted_stability(ctrl)
-    assert np.isfinite(verdict.spectral_radius) and verdict.dominant.size <= 6
+    # the radius is that of the monodromy matrix, its dominant eigenvalues first
+    eig = np.linalg.eigvals(lifted.monodromy(ctrl))
+    assert verdict.spectral_radius == pytest.approx(np.max(np.abs(eig)), rel=1e-9)
+    assert verdict.dominant.size <= 6
+    assert abs(verdict.dominant[0]) == pytest.approx(verdict.spectral_radius, rel=1e-12)
+    assert np.all(np.diff(np.abs(verdict.dominant)) <= 1e-12)

@@ -81,7 +81,8 @@ def test_block_loop_equals_sample_by_sample_loop():
         e[k] = r[k % N] - y[k]
         kw = k - ctrl.L                      # w(kw) needs e up to kw + L = k
         if kw >= 0:
-            w[kw] = sum(ctrl.M[0, l] * e[kw + ctrl.L - l] for l in range(ctrl.M.shape[1])
+            # the weights the controller runs: M as a target stores them (ehlib.target.stored)
+            w[kw] = sum(ctrl.W[0, l] * e[kw + ctrl.L - l] for l in range(ctrl.M.shape[1])
                         if kw + ctrl.L - l >= 0)
     np.testing.assert_allclose(out.repetitive.ravel(), u_rep, atol=1e-12)
     np.testing.assert_allclose(out.error.ravel(), e, atol=1e-12)

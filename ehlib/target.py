@@ -1,0 +1,80 @@
+"""How a real-time target holds and runs a controller: fixed-point tables, sums in a fixed order.
+
+A controller designed on a workstation is downloaded to the rig's real-time computer as tables of
+numbers in a finite word length and run there with its own arithmetic. This module is that step
+for the book's controllers (the repetitive controller of eq. (15) and its feedforward, the
+learning gains): it makes the rig run the very same controller on every machine. Another CPU's
+linear algebra computes the design with last-bit differences; stored on a grid much coarser than
+those (:func:`stored`) they give the same numbers except in rare ties, and sums taken in a fixed
+order give the same inputs. Without it a last-bit difference in an input can move one encoder reading
+across its 0.6 µm step, and the run follows another noise path from there.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+#: Fractional bits of a stored table below its full scale: a resolution of 2^-20 (1e-6) of the
+#: table's largest entry, far below what identification can resolve, and far above the last-bit
+#: differences of another CPU's linear algebra (measured on the learning gain of seed 0: at most
+#: 2e-14 of its largest entry), which then fall on the same grid point except in rare ties.
+TABLE_BITS = 20
+
+
+def stored(x, bits=TABLE_BITS):
+    """``x`` as a real-time target stores a table (a controller's weights, gains or feedforward).
+
+    Fixed point with ``bits`` fractional bits below the table's full scale, the power of two at
+    or above its largest magnitude; an all-zero table stays zero.
+
+    Parameters
+    ----------
+    x : array_like
+        The table, finite.
+    bits : int, optional
+        Fractional bits below the full scale (default :data:`TABLE_BITS`).
+
+    Returns
+    -------
+    numpy.ndarray
+        The stored table, as float64, of the shape of ``x``.
+
+    Raises
+    ------
+    ValueError
+        ``x`` not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.target import stored
+    >>> stored(np.array([0.75, 0.1, -0.3]), bits=4)     # full scale 1, steps of 1/16
+    array([ 0.75  ,  0.125 , -0.3125])
+    """
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("x: a stored table must be finite")
+    peak = float(np.max(np.abs(x))) if x.size else 0.0
+    if peak == 0.0:
+        return x.copy()
+    step = 2.0 ** (np.ceil(np.log2(peak)) - int(bits))
+    return np.round(x / step) * step
+
+
+def rowwise_dot(a, b):
+    """Row-wise sums ``sum_l a[:, l] b[:, l]`` of two (n, m) arrays, accumulated column by column,
+    left to right: the same additions in the same order on every machine (a BLAS or SIMD dot
+    product may sum in an order that depends on the CPU)."""
+    acc = a[:, 0] * b[:, 0]
+    for col in range(1, a.shape[1]):
+        acc = acc + a[:, col] * b[:, col]
+    return acc
+
+
+def matvec(A, x):
+    """``A @ x`` for a matrix (n, m) and a vector (m,), accumulated column by column, left to
+    right (see :func:`rowwise_dot`)."""
+    acc = A[:, 0] * x[0]
+    for col in range(1, A.shape[1]):
+        acc = acc + A[:, col] * x[col]
+    return acc
