@@ -1,7 +1,8 @@
 """Time of the baseline plus two iterations for each design, on one core (prints figures).
 
 The target of the iterations issue: the baseline and two iterations of the headline design in at
-most 2 s on one core, after the rig's one-off compilation. Each design is timed ``--repeat``
+most 2 s on one core, after the rig's one-off compilation; and the paper's method with its
+structure chosen from data within twice the time of the fixed-order paper design. Each design is timed ``--repeat``
 times on different seeds and the median is printed, beside the parts of one run.
 Run: ``python benchmarks/iteration_speed.py [--designs learning paper] [--repeat 3]``
 """
@@ -20,7 +21,7 @@ from ehlib import designs, procedure  # noqa: E402
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--designs", nargs="+", default=["learning", "paper"],
+    parser.add_argument("--designs", nargs="+", default=["learning", "paper", "paper-selected"],
                         choices=list(designs.DESIGNS))
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
@@ -35,7 +36,7 @@ def main():
               f"(min {min(times):.2f}, max {max(times):.2f}; {args.repeat} seeds, one core)",
               flush=True)
     t0 = time.perf_counter()
-    base = procedure.run_baseline(seed=0, amplitudes_mm=(11.4,))
+    procedure.run_baseline(seed=0, amplitudes_mm=(11.4,))
     print(f"{'  of which the baseline':<42s} {time.perf_counter() - t0:5.2f} s")
 
 

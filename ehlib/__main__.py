@@ -7,7 +7,8 @@ feedforward on the three cam profiles) and writes ``DIR/baseline.csv`` with the 
 ``reproduce`` runs the baseline on the 11.4 mm profile and K successive iterations (default 2) of
 a named design (``--design``, default the learning design; ``designs`` lists them) and writes
 ``DIR/table1.csv`` (the columns of :meth:`ehlib.procedure.Reproduction.table1`) and the figures 4
-to 9 as PNG files.
+to 9 as PNG files; a design that chooses its model structure from data (``paper-selected``) also
+writes ``DIR/selection.csv``, every candidate's criterion in each iteration (:mod:`ehlib.selection`).
 
 ``fit --csv LOG --period N --order n --delay d [--nb m] [--window w] --out MODEL`` fits the
 periodic ARX model of eq. (13) to a CSV log of your own machine (:mod:`ehlib.logs`) and saves it
@@ -64,6 +65,13 @@ def _reproduce(args):
                     variant=args.rig)
     table = rep.table1()
     table.round(3).to_csv(out / "table1.csv", index=False)
+    chosen = [it.selection.table.assign(iteration=it.index) for it in rep.iterations
+              if it.selection is not None]
+    if chosen:                        # a design that chose its structure: every candidate's figure
+        import pandas as pd
+
+        pd.concat(chosen)[["iteration", *chosen[0].columns.drop("iteration")]].round(3).to_csv(
+            out / "selection.csv", index=False)
     plots.style()
     figures = plots.reproduction_figures(rep)
     for name, draw in sorted(figures.items()):
@@ -71,7 +79,7 @@ def _reproduce(args):
         plt.savefig(out / f"{name}.png", bbox_inches="tight")
         plt.close("all")
     shown = table[["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "accepted",
-                   "candidate_max_um", "candidate_rms_um"]]
+                   "candidate_max_um", "candidate_rms_um", "order", "scheduling"]]
     print(shown.round(1).to_string(index=False))
     print(f"wrote {out / 'table1.csv'} and {len(figures)} figures in {time.perf_counter() - t0:.1f} s")
     return 0

@@ -11,6 +11,16 @@ new input (Sections 5-7). Two methods:
   learning direction, through its lifted one-period operator; the input is learnt from the error
   the rig measures, trial by trial, with the norm-optimal update.
 
+``paper-selected`` is the paper's method with the one choice the paper leaves open made from data
+in every iteration: the structure of the models (order 2-18, window 0 or 3, output or input
+scheduling of eq. 15) chosen by what each candidate's controller and feedforward do on the models
+identified from the independent validation run (:mod:`ehlib.selection`, where the rule and the
+measurements behind it are). On seeds 0-9 (seeds 0-7 are the book's seed study) its median error
+after two iterations was 0.53 of the nominal RMS and 0.57 of the maximum, iteration 1 accepted on
+9 of 10; on fresh seeds 1000-1009, never used for a choice, 0.52 and 0.57, iteration 1 accepted
+on 10 of 10. Baseline and two iterations take 1.8
+times as long as the fixed-order design's (``benchmarks/iteration_speed.py``).
+
 ``model`` is the model the controller or the learning direction comes from: ``"periodic"`` (the
 paper's linear periodic model, gain scheduled), ``"lti"`` (a time-invariant model re-identified
 on the same perturbation data) or ``"averaged"`` (the periodic model averaged over the period).
@@ -58,6 +68,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .selection import CANDIDATES
+
 
 @dataclass(frozen=True)
 class Design:
@@ -70,6 +82,10 @@ class Design:
     order: int = 2                   # na of the ARX models (and nb unless given)
     nb: int | None = None
     window: int = 0                  # pooled neighbouring points in eq. (13), 0 = the paper
+    scheduling: str = "output"       # eq. (15)'s convention (ehlib.repetitive), repetitive method
+    # the structure chosen from data in every iteration among these (order, window, scheduling)
+    # triples (ehlib.selection); empty: the fixed order, window and scheduling above
+    candidates: tuple = ()
     excitations: tuple = (300e-6, 100e-6)   # perturbation amplitude of iteration 1, 2 (and later)
     m_cycle: int = 100               # identification cycles (paper: 100)
     validation_cycles: int = 40      # cycles of the independent validation run
@@ -103,6 +119,17 @@ class Design:
         if self.model not in ("periodic", "lti", "averaged"):
             raise ValueError(f"model: expected 'periodic', 'lti' or 'averaged', got {self.model!r}")
         _positive_ints(self, "order", "window", minimum=0)
+        if self.scheduling not in ("output", "input"):
+            raise ValueError(f"scheduling: expected 'output' or 'input', got {self.scheduling!r}")
+        if self.candidates:
+            if self.method != "repetitive":
+                raise ValueError("candidates: the structure is chosen for the repetitive method "
+                                 "only (ehlib.selection)")
+            ok = all(len(c) == 3 and int(c[0]) == c[0] and c[0] >= 1 and int(c[1]) == c[1]
+                     and c[1] >= 0 and c[2] in ("output", "input") for c in self.candidates)
+            if not ok:
+                raise ValueError("candidates: expected (order >= 1, window >= 0, 'output' or "
+                                 f"'input') triples, got {self.candidates!r}")
         _positive_ints(self, "order", "m_cycle", "validation_cycles", "evaluation_cycles",
                        "report_cycles", "nominal_cycles")
         if self.nb is not None:
@@ -175,6 +202,11 @@ DESIGNS = {d.name: d for d in (
     Design("paper", "the paper: order 18 periodic models (eq. 13), periodic repetitive control "
            "(eq. 15) + offline feedforward, scalings 25-100% tried on the rig", "repetitive",
            order=18, window=0),
+    Design("paper-selected", "the paper's method with its model chosen from data: periodic "
+           "models (eq. 13) and repetitive control (eq. 15) + offline feedforward, scalings tried "
+           "on the rig, the order, window and scheduling chosen in every iteration by the "
+           "design's error on models from the independent validation run (ehlib.selection)",
+           "repetitive", order=18, window=0, candidates=CANDIDATES),
     Design("low-order-rc", "the paper's repetitive control (eq. 15) from order 2 periodic "
            "models fitted on a window of +-3 points", "repetitive", **_LOW_ORDER),
     Design("learning-fixed", "ablation: the learning design with its result held fixed (no "

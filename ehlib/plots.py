@@ -213,7 +213,7 @@ def prediction_errors(stats, labels=("periodic", "time-invariant"), styles=("-",
     """Mean and standard deviation of the one-step prediction error at each point (microns).
 
     ``stats`` is a DataFrame with one column level per model, each with ``mean`` and ``std``
-    columns (``ehlib.procedure.PeriodicIdentification.prediction_errors``).
+    columns (``ehlib.iteration.PeriodicIdentification.prediction_errors``).
     """
     import matplotlib.pyplot as plt
     if axes is None:
@@ -277,8 +277,10 @@ def periodic_coefficients(model, axes=None, percentiles=(5.0, 95.0)):
     return axes
 
 
-def iteration_result(run, axes=None):
-    """Figures 5 and 8: the perturbed reference and outputs (top), the perturbed inputs (bottom)."""
+def iteration_result(run, axes=None, title=None):
+    """Figures 5 and 8: the perturbed reference and outputs (top), the perturbed inputs split into
+    feedforward and repetitive correction (bottom); ``title`` (optional) above the top panel, e.g.
+    :func:`result_title`."""
     import matplotlib.pyplot as plt
     if axes is None:
         _, axes = plt.subplots(2, 1, figsize=(7, 4.8), sharex=True)
@@ -289,6 +291,8 @@ def iteration_result(run, axes=None):
     axes[0].plot(j, run.loop.output[tail].mean(axis=0) * UM, "k-", label="rig perturbed output")
     axes[0].set_ylabel("$\\mu$m")
     axes[0].legend(fontsize=8)
+    if title:
+        axes[0].set_title(title, fontsize=9)
     axes[1].plot(j, run.loop.input[tail].mean(axis=0) * UM, "k-", label="rig perturbed input")
     axes[1].plot(j, run.feedforward * UM, "k:", label="perturbed feedforward input")
     axes[1].plot(j, run.loop.repetitive[tail].mean(axis=0) * UM, "k--",
@@ -297,6 +301,21 @@ def iteration_result(run, axes=None):
     axes[1].set_xlabel("point of the period $j$")
     axes[1].legend(fontsize=8)
     return axes
+
+
+def result_title(it):
+    """A figure title from the code: the iteration's structure (for the repetitive method), the
+    scaling of its result and the verdict, e.g. "iteration 1: order 2, window 3, output
+    scheduling; best scaling 75% of the perturbed reference; result accepted"."""
+    parts = []
+    if it.design.method == "repetitive":
+        order, window, scheduling = it.structure
+        parts.append(f"order {order}, window {window}, {scheduling} scheduling")
+        if np.isfinite(it.scaling):
+            parts.append(f"best scaling {100 * it.scaling:.0f}% of the perturbed reference")
+    verdict = it.decision.verdict if it.decision is not None else "no result"
+    parts.append(f"result {verdict}")
+    return f"iteration {it.index}: " + "; ".join(parts)
 
 
 def full_reference_errors(errors, labels, styles=(":", "--", "-"), ax=None):
@@ -313,31 +332,140 @@ def full_reference_errors(errors, labels, styles=(":", "--", "-"), ax=None):
     return ax
 
 
-def scaling_rms(iterations, ax=None, floor=None):
-    """Figure 9: RMS perturbed error against scaling; rig (markers) and simulation (lines).
+def structure_choice(table, axes=None):
+    """The structure chosen from data (:meth:`ehlib.iteration.Iteration.structure_table`) against
+    the order: left, the selection criterion (the design's perturbed RMS error on the validation
+    ensemble, :mod:`ehlib.selection`), one line per window and scheduling, the chosen candidate
+    circled; right, the one-step prediction error of each structure's model on the validation
+    run, which would choose otherwise."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.9))
+        fig.subplots_adjust(wspace=0.4)
+    styles = {(0, "output"): "k-o", (0, "input"): "k--s", (3, "output"): "-o", (3, "input"): "--s"}
+    for (window, scheduling), g in table.groupby(["window", "scheduling"], sort=False):
+        style = styles.get((window, scheduling), "-^")
+        color = "k" if window == 0 else "tab:blue"
+        axes[0].plot(g.order, g.criterion_um, style.lstrip("k"), color=color, ms=4,
+                     label=f"window {window}, {scheduling} scheduling")
+    chosen = table[table.chosen]
+    axes[0].plot(chosen.order, chosen.criterion_um, "o", ms=13, mfc="none", color="tab:red",
+                 label="chosen")
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("criterion: perturbed RMS on\nthe validation models ($\\mu$m)")
+    for window, g in table.drop_duplicates(["order", "window"]).groupby("window"):
+        axes[1].plot(g.order, g.held_out_prediction_um, "-o", ms=4,
+                     color="k" if window == 0 else "tab:blue", label=f"window {window}")
+    axes[1].set_ylabel("one-step prediction RMS,\nvalidation run ($\\mu$m)")
+    axes[0].legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+    axes[1].legend(fontsize=7)
+    for ax in axes:
+        ax.set_xlabel("model order")
+    return axes
+
+
+def order_map(summary, axes=None, value="rms_ratio"):
+    """Heat maps of where the paper's fixed-order design works (:func:`ehlib.studies.map_summary`):
+    one panel per noise setting; rows order x scheduling, columns identification revolutions x
+    excitation; the colour and the upper number the median ``value`` (the error after two
+    iterations as a share of the nominal), the lower the share of accepted results."""
+    import matplotlib.pyplot as plt
+    noises = list(dict.fromkeys(summary["noise"]))
+    if axes is None:
+        _, axes = plt.subplots(1, len(noises), figsize=(4.6 * len(noises), 4.2), sharey=True,
+                               squeeze=False)
+        axes = axes[0]
+    rows = list(dict.fromkeys(zip(summary.order, summary.scheduling)))
+    cols = list(dict.fromkeys(zip(summary.revolutions, summary.excitation_um)))
+    image = None
+    for ax, noise in zip(axes, noises):
+        g = summary[summary.noise == noise].set_index(["order", "scheduling", "revolutions",
+                                                       "excitation_um"])
+        grid = np.array([[g.loc[r + c, value] for c in cols] for r in rows])
+        share = np.array([[g.loc[r + c, "accepted"] for c in cols] for r in rows])
+        image = ax.imshow(np.clip(grid, 0, 2), cmap="RdYlGn_r", vmin=0.2, vmax=1.8,
+                          aspect="auto")
+        for i in range(len(rows)):
+            for j in range(len(cols)):
+                ax.text(j, i, f"{grid[i, j]:.2f}\n{share[i, j]:.0%}", ha="center", va="center",
+                        fontsize=6.5)
+        ax.set_xticks(range(len(cols)), [f"{m} rev\n{a:.0f} µm" for m, a in cols], fontsize=7)
+        ax.set_title(f"rig noise: {noise}", fontsize=9)
+    axes[0].set_yticks(range(len(rows)), [f"order {o}, {sch}" for o, sch in rows], fontsize=7)
+    plt.colorbar(image, ax=list(axes), shrink=0.8,
+                 label="error after 2 iterations / nominal (median RMS)")
+    return axes
+
+
+def full_reference_errors_by_design(reproductions, axes=None):
+    """Figure 7 for several labelled reproductions, one panel each: the repeatable error
+    r - x_am (averaged over the revolutions of each stage's measurement) of the nominal in force
+    after each stage. A stage whose iteration was not accepted leaves the previous curve in force:
+    it is drawn in grey over it and labelled so."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(len(reproductions), 1, figsize=(7, 2.4 * len(reproductions)),
+                               sharex=True, sharey=True, squeeze=False)
+        axes = axes[:, 0]
+    styles = (":", "--", "-", "-.")
+    for ax, (label, rep) in zip(axes, reproductions.items()):
+        table = rep.table1()
+        for k, e in enumerate(rep.full_errors()):
+            stage = "nominal" if k == 0 else f"after iteration {k}"
+            kept = k == 0 or bool(table["accepted"].iloc[k])
+            text = stage if kept else f"{stage}: {table['verdict'].iloc[k]}, previous in force"
+            ax.plot(np.arange(e.size), e * UM, color="k" if kept else "0.6",
+                    linestyle=styles[k % len(styles)], lw=1.2 if kept else 2.4,
+                    zorder=3 if kept else 2, label=text)
+        ax.set_title(label, fontsize=9)
+        ax.set_ylabel("error ($\\mu$m)")
+        ax.legend(fontsize=7, loc="upper left")
+    axes[-1].set_xlabel("point of the period $j$")
+    return axes
+
+
+def scaling_rms(iterations, axes=None, floor=None):
+    """Figure 9: RMS error against the scaling of the perturbed reference, from 0% ("do nothing":
+    the nominal input) to the largest scaling tried. Left, the paper's figure: the perturbed
+    error on the rig (markers) and in the simulation on the model (lines); at 0% the rig's is the
+    nominal's own revolution-to-revolution variation and the simulation's zero. Right, the
+    full-reference RMS on the rig, at 0% the nominal's, which the result must beat. With one
+    ``axes`` (a single Axes) only the left panel is drawn.
 
     ``floor`` (m, optional): the non-repeatable RMS error of the rig, drawn as a labelled
     horizontal line (no input can bring the RMS error below it).
     """
     import matplotlib.pyplot as plt
-    if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3.4))
+    if floor is not None and (not np.isfinite(floor) or floor < 0):
+        raise ValueError(f"floor: expected a non-negative RMS error in metres, got {floor}")
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(8.5, 3.4))
+    axes = np.atleast_1d(axes)
     markers, lines = ("o", "*", "s", "^"), (":", "--", "-.", "-")
     for k, it in enumerate(iterations):
-        s = np.array([r.scaling for r in it.runs]) * 100
-        rig = np.array([r.perturbed_metrics["rms"] for r in it.runs]) * UM
-        sim = np.array([r.simulated_metrics["rms"] for r in it.runs]) * UM
-        ax.plot(s, rig, "k" + markers[k % 4], ls="none", ms=7,
-                label=f"rig: iteration {it.index}")
-        ax.plot(s, sim, "k" + lines[k % 4], label=f"simulation: iteration {it.index}")
-    if floor is not None:
-        if not np.isfinite(floor) or floor < 0:
-            raise ValueError(f"floor: expected a non-negative RMS error in metres, got {floor}")
-        ax.axhline(floor * UM, color="gray", ls="--", lw=1, label="non-repeatable RMS floor")
-    ax.set_xlabel("scaling of the perturbed reference (%)")
-    ax.set_ylabel("RMS error ($\\mu$m)")
-    ax.legend(fontsize=8)
-    return ax
+        check = it.nominal_check
+        # doing nothing: the perturbed error is the nominal's deviation from its own average
+        quiet = np.mean(np.sqrt(np.mean((check.output[None, :] - (it.reference - check.error))
+                                        ** 2, axis=1)))
+        s = np.r_[0.0, [r.scaling for r in it.runs]] * 100
+        rig = np.r_[quiet, [r.perturbed_metrics["rms"] for r in it.runs]] * UM
+        sim = np.r_[0.0, [r.simulated_metrics["rms"] for r in it.runs]] * UM
+        axes[0].plot(s, rig, "k" + markers[k % 4], ls="none", ms=7,
+                     label=f"rig: iteration {it.index}")
+        axes[0].plot(s, sim, "k" + lines[k % 4], label=f"simulation: iteration {it.index}")
+        if axes.size > 1:
+            full = np.r_[check.metrics["rms"], [r.full_metrics["rms"] for r in it.runs]] * UM
+            axes[1].plot(s, full, "k" + lines[k % 4] + markers[k % 4], ms=6,
+                         label=f"rig: iteration {it.index}")
+    for ax in axes:
+        if floor is not None:
+            ax.axhline(floor * UM, color="gray", ls="--", lw=1, label="non-repeatable RMS floor")
+        ax.set_xlabel("scaling of the perturbed reference (%)")
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("perturbed RMS error ($\\mu$m)")
+    if axes.size > 1:
+        axes[1].set_ylabel("full-reference RMS error ($\\mu$m)")
+    return axes
 
 
 def error_by_iteration(reproductions, floor=None, axes=None):
@@ -360,9 +488,10 @@ def error_by_iteration(reproductions, floor=None, axes=None):
     return axes
 
 
-def learning_result(iteration, axes=None):
+def learning_result(iteration, axes=None, title=None):
     """Figures 5 and 8 for the learning design: the perturbed reference, the output the model
-    predicts for the learnt input and the rig's (top); the learnt perturbed input (bottom)."""
+    predicts for the learnt input and the rig's (top); the learnt perturbed input (bottom);
+    ``title`` (optional) above the top panel, e.g. :func:`result_title`."""
     import matplotlib.pyplot as plt
     if axes is None:
         _, axes = plt.subplots(2, 1, figsize=(7, 4.8), sharex=True)
@@ -376,6 +505,8 @@ def learning_result(iteration, axes=None):
                  label="rig perturbed output")
     axes[0].set_ylabel("$\\mu$m")
     axes[0].legend(fontsize=8)
+    if title:
+        axes[0].set_title(title, fontsize=9)
     axes[1].plot(j, du * UM, "k-", label="learnt perturbed input $\\Delta in_{xam}$")
     axes[1].set_ylabel("$\\mu$m")
     axes[1].set_xlabel("point of the period $j$")

@@ -1,5 +1,9 @@
-"""The seed study of chapter 8: the paper's design and the headline design over seeds, and the
-headline design's ablations, each a baseline and two iterations on the as-built rig.
+"""The studies of chapter 8, each a baseline and two iterations per cell on the as-built rig.
+
+* The seed study: the paper's design, the paper's method with its structure chosen from data
+  and the headline design over seeds, and the headline design's ablations.
+* The map of the paper's fixed-order design (:func:`order_map`): where it works, over its
+  model order, identification revolutions, excitation, scheduling convention and the rig's noise.
 
 ``scripts/seed_study.py`` runs it on both cores and writes ``data/seed_study.csv``; the chapter
 reads that file, and a test reruns one of its cells against it. One row per (design, seed, stage),
@@ -7,12 +11,15 @@ the columns of :meth:`ehlib.procedure.Reproduction.table1` with ``design, seed``
 """
 from __future__ import annotations
 
+import numpy as np
+import pandas as pd
+
 from .procedure import reproduce_many
 
 #: The seeds of the comparison of the paper's design with the headline design.
 SEEDS = tuple(range(8))
 #: The compared designs.
-DESIGNS = ("paper", "learning")
+DESIGNS = ("paper", "paper-selected", "learning")
 #: The seeds of the ablations (a subset of :data:`SEEDS`; the headline design's rows are shared).
 ABLATION_SEEDS = tuple(range(4))
 #: The ablations of the headline design, with the label the chapter gives them.
@@ -38,3 +45,75 @@ def seed_study(processes=None, cells=None):
     if not selected:
         raise ValueError(f"cells: none of {cells!r} is a cell of the study")
     return reproduce_many(selected, processes=processes)
+
+
+# --------------------------------------------------------------------------------------------
+# The map of the paper's fixed-order design
+
+#: The map's axes: the order of the point models (window 0, eq. 13), the identification
+#: revolutions, the first iteration's excitation amplitude (µm; the second's is a third of it,
+#: as the paper's 300 -> 100), the scheduling convention of eq. (15) and the rig's noise.
+MAP_ORDERS = (2, 4, 8, 18)
+MAP_REVOLUTIONS = (100, 400)
+MAP_EXCITATIONS_UM = (100, 300, 600)
+MAP_SCHEDULINGS = ("output", "input")
+#: "none": the supply's slow drift, the pump's ripple and the encoder's white noise switched off
+#: (the encoder's 0.6 µm quantisation stays: it is the sensor's resolution, not a noise source).
+MAP_NOISE = {"as built": {}, "none": {"pressure_drift_rms": 0.0, "pressure_ripple": 0.0,
+                                      "encoder_noise": 0.0}}
+MAP_SEEDS = (0, 1, 2)
+
+
+def map_cells():
+    """The map's cells ``(order, revolutions, excitation_um, scheduling, noise)``, in file order."""
+    return [(o, m, a, sch, n) for n in MAP_NOISE for sch in MAP_SCHEDULINGS for o in MAP_ORDERS
+            for m in MAP_REVOLUTIONS for a in MAP_EXCITATIONS_UM]
+
+
+def map_job(job):
+    """One run of the map: ``(cell, seed)`` -> Table 1 rows of the paper's design with the cell's
+    settings, labelled with the cell's columns and the seed."""
+    from .params import load_rig_parameters
+    from .procedure import labelled, reproduce
+
+    (order, revolutions, excitation_um, scheduling, noise), seed = job
+    rep = reproduce(seed=seed, iterations=ITERATIONS, design="paper", order=order, window=0,
+                    m_cycle=revolutions, scheduling=scheduling,
+                    excitations=(excitation_um * 1e-6, excitation_um * 1e-6 / 3),
+                    params=load_rig_parameters(**MAP_NOISE[noise]))
+    table = rep.table1().drop(columns=["order", "scheduling"])     # the labels say them
+    return labelled(table, {"order": order, "revolutions": revolutions,
+                                   "excitation_um": excitation_um, "scheduling": scheduling,
+                                   "noise": noise, "seed": int(seed)})
+
+
+def order_map(processes=None, cells=None, seeds=MAP_SEEDS):
+    """The map as a DataFrame, one row per (cell, seed, stage) (all of :func:`map_cells`, or
+    ``cells``); ``scripts/order_map.py`` writes it to ``data/order_map.csv``. Every run carries
+    its own seed, so the result does not depend on ``processes``."""
+    from .procedure import run_jobs
+
+    cells = map_cells() if cells is None else [tuple(c) for c in cells]
+    unknown = [c for c in cells if c not in map_cells()]
+    if unknown or not cells:
+        raise ValueError(f"cells: not cells of the map: {unknown or cells!r}")
+    jobs = [(c, s) for c in cells for s in seeds]
+    return pd.concat(run_jobs(map_job, jobs, processes), ignore_index=True)
+
+
+def map_summary(table):
+    """One row per cell: the median over seeds of the error after two iterations as a share of
+    the nominal (``rms_ratio``, ``max_ratio``) and the share of the iterations' results that were
+    accepted (``accepted``), from :func:`order_map`'s rows."""
+    keys = ["noise", "scheduling", "order", "revolutions", "excitation_um"]
+    wide = table.pivot_table(index=keys + ["seed"], columns="stage",
+                             values=["rms_error_um", "max_error_um"])
+    last = f"iteration {ITERATIONS}"
+    ratios = pd.DataFrame({
+        "rms_ratio": wide[("rms_error_um", last)] / wide[("rms_error_um", "nominal")],
+        "max_ratio": wide[("max_error_um", last)] / wide[("max_error_um", "nominal")]})
+    out = ratios.groupby(level=keys, sort=False).median()
+    results = table[table.stage != "nominal"]
+    out["accepted"] = results.groupby(keys, sort=False)["accepted"].apply(
+        lambda a: float(np.mean([v in (True, "True") for v in a])))
+    return out.reset_index()

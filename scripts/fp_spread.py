@@ -3,7 +3,8 @@
 OpenBLAS picks its kernels for the CPU it runs on; ``OPENBLAS_CORETYPE`` forces a set, so one
 machine can compute what five others would. For each core type (the machine's own choice,
 Prescott, Nehalem, SandyBridge, Haswell, SkylakeX) a fresh process runs the baseline and two
-iterations of the paper's design and of the headline design on seeds 0-4 and records Table 1.
+iterations of the paper's design, of the paper's method with its structure chosen from data
+(whose choice is recorded too) and of the headline design on seeds 0-4 and records Table 1.
 Writes ``data/fp_spread.csv`` (one row per core type, design, seed and stage); the reproduction
 notes show the spread of every number over the core types. Two processes at a time, one BLAS
 thread each. A core type the CPU cannot run (SkylakeX needs AVX-512) is reported and left out.
@@ -23,9 +24,9 @@ import pandas as pd
 from ehlib.params import DATA_DIR
 
 CORE_TYPES = ("", "Prescott", "Nehalem", "SandyBridge", "Haswell", "SkylakeX")
-DESIGNS = ("paper", "learning")
+DESIGNS = ("paper", "paper-selected", "learning")
 COLUMNS = ["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "candidate_max_um",
-           "candidate_rms_um", "accepted", "verdict", "slack_se", "margin_um"]
+           "candidate_rms_um", "accepted", "verdict", "slack_se", "margin_um", "order", "scheduling"]
 
 
 def worker(seeds):
