@@ -28,10 +28,14 @@ parts:
           - file: book/api/repetitive
           - file: book/api/lifted
           - file: book/api/learning
+          - file: book/api/target
           - file: book/api/evaluation
           - file: book/api/logs
           - file: book/api/model_io
           - file: book/api/rig
           - file: book/api/cam
           - file: book/api/designs
+          - file: book/api/selection
+          - file: book/api/baseline
+          - file: book/api/iteration
           - file: book/api/procedure
