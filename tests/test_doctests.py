@@ -10,7 +10,7 @@ import importlib
 import pytest
 
 MODULES = ["ehlib.ident", "ehlib.repetitive", "ehlib.lifted", "ehlib.learning",
-           "ehlib.evaluation"]
+           "ehlib.evaluation", "ehlib.target"]
 
 #: Public objects whose docstring must hold at least one example.
 DOCUMENTED = {
@@ -22,6 +22,7 @@ DOCUMENTED = {
     "ehlib.learning": ["lifted_operator", "NormOptimalILC", "run_learning", "simulate_on_model",
                        "step_schedule", "OnlineLearning"],
     "ehlib.evaluation": ["Evaluation", "evaluate_input", "accept"],
+    "ehlib.target": ["stored"],
 }
 
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE

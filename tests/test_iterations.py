@@ -15,7 +15,8 @@ from ehlib.procedure import reproduce, reproduce_many
 TABLE1 = ["stage", "max_error_um", "rms_error_um", "spectral_radius", "scaling",
           "repeatable_rms_um", "nonrepeatable_rms_um", "accepted", "candidate_max_um",
           "candidate_rms_um", "validation_spectral_radius", "margin_um", "online",
-          "online_validation_radius", "slack_se", "verdict"]
+          "online_validation_radius", "slack_se", "verdict", "order", "window", "scheduling",
+          "criterion_um"]
 
 
 @pytest.fixture(scope="module")
@@ -171,21 +172,42 @@ def test_parallel_and_serial_runs_give_the_same_numbers():
     pd.testing.assert_frame_equal(serial, parallel)
 
 
+def test_table_1_is_in_microns_of_the_measurements_it_comes_from(headline):
+    """Each column against the metrics of the objects it reports (m -> µm), not against a table
+    built by the same code."""
+    t = headline.table1()
+    for k, nominal in enumerate(headline.nominals):
+        m = nominal.evaluation.metrics
+        assert t["max_error_um"].iloc[k] == pytest.approx(m["max"] * 1e6, rel=1e-12)
+        assert t["rms_error_um"].iloc[k] == pytest.approx(m["rms"] * 1e6, rel=1e-12)
+        assert t["repeatable_rms_um"].iloc[k] == pytest.approx(m["rms_mean"] * 1e6, rel=1e-12)
+        assert t["nonrepeatable_rms_um"].iloc[k] == pytest.approx(
+            m["nonrepeatable_rms"] * 1e6, rel=1e-12)
+        assert 10 < t["rms_error_um"].iloc[k] < 100          # microns, not metres or nanometres
+    for k, it in enumerate(headline.iterations, start=1):
+        c = it.candidate.metrics
+        assert t["candidate_max_um"].iloc[k] == pytest.approx(c["max"] * 1e6, rel=1e-12)
+        assert t["candidate_rms_um"].iloc[k] == pytest.approx(c["rms"] * 1e6, rel=1e-12)
+        assert t["margin_um"].iloc[k] == pytest.approx(it.decision.margin * 1e6, rel=1e-12)
+
+
 def test_command_line_reproduce_is_deterministic(tmp_path, headline):
     cmd = [sys.executable, "-m", "ehlib", "reproduce", "--out", str(tmp_path), "--seed", "0"]
     subprocess.run(cmd, check=True, capture_output=True, timeout=900)
     table = pd.read_csv(tmp_path / "table1.csv")
     assert list(table.columns) == TABLE1
-    ours = headline.table1()
-    np.testing.assert_allclose(table["rms_error_um"], ours["rms_error_um"].round(3), atol=1e-3)
+    # against the measurements themselves, in µm (a table the same code builds would hide a
+    # wrong unit shared by both)
+    rms = [n.evaluation.metrics["rms"] * 1e6 for n in headline.nominals]
+    np.testing.assert_allclose(table["rms_error_um"], np.round(rms, 3), atol=1e-3)
     for k in (4, 5, 6, 7, 8, 9):
         assert (tmp_path / f"figure{k}.png").is_file()
 
 
 def test_command_line_paper_design_runs_end_to_end(tmp_path):
-    cmd = [sys.executable, "-m", "ehlib", "reproduce", "--out", str(tmp_path), "--seed", "7",
-           "--design", "paper"]
-    subprocess.run(cmd, check=True, capture_output=True, timeout=900)
+    from ehlib.__main__ import main       # in this process (the deterministic test runs a child)
+
+    assert main(["reproduce", "--out", str(tmp_path), "--seed", "7", "--design", "paper"]) == 0
     table = pd.read_csv(tmp_path / "table1.csv")
     assert list(table["stage"]) == ["nominal", "iteration 1", "iteration 2"]
     assert np.isfinite(table["spectral_radius"].iloc[1:]).all()

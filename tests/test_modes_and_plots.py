@@ -68,19 +68,38 @@ def test_static_gain_panel_clips_and_marks_spikes():
     plt.close(fig)
 
 
-def test_scaling_rms_draws_the_floor_and_keeps_its_old_call():
-    run = types.SimpleNamespace(scaling=0.5, perturbed_metrics={"rms": 20e-6},
-                                simulated_metrics={"rms": 15e-6})
-    it = types.SimpleNamespace(index=1, runs=[run])
+def fake_iteration():
+    """An iteration of two scalings and a nominal measured over two revolutions (metres)."""
+    from ehlib.evaluation import Evaluation
+
+    reference = np.zeros(4)
+    error = np.array([[1.0, -1.0, 1.0, -1.0], [3.0, -3.0, 3.0, -3.0]]) * 1e-6   # RMS 1 and 3
+    check = Evaluation(error=error, input=np.zeros(4), output=-error.mean(axis=0))
+    runs = [types.SimpleNamespace(scaling=s, perturbed_metrics={"rms": p * 1e-6},
+                                  simulated_metrics={"rms": m * 1e-6},
+                                  full_metrics={"rms": f * 1e-6})
+            for s, p, m, f in ((0.5, 20, 15, 30), (1.0, 40, 30, 50))]
+    return types.SimpleNamespace(index=1, runs=runs, nominal_check=check, reference=reference)
+
+
+def test_scaling_rms_starts_at_doing_nothing_and_draws_the_floor():
+    it = fake_iteration()
     fig, ax = plt.subplots()
-    plots.scaling_rms([it], ax)                # the existing positional call
-    assert len(ax.get_lines()) == 2
-    plots.scaling_rms([it], ax=ax, floor=12e-6)
-    floor = [line for line in ax.get_lines() if line.get_label() == "non-repeatable RMS floor"]
+    plots.scaling_rms([it], ax)                # one Axes: the paper's panel only
+    rig, sim = ax.get_lines()[:2]
+    assert list(rig.get_xdata()) == [0.0, 50.0, 100.0]
+    # at 0% the rig's perturbed error is the nominal's deviation from its own average: 1 µm
+    assert list(np.round(rig.get_ydata(), 6)) == [1.0, 20.0, 40.0]
+    assert list(np.round(sim.get_ydata(), 6)) == [0.0, 15.0, 30.0]
+    plt.close(fig)
+    axes = plots.scaling_rms([it], floor=12e-6)
+    full = axes[1].get_lines()[0]
+    assert list(np.round(full.get_ydata(), 6)) == [2.0, 30.0, 50.0]      # the nominal's RMS: 2
+    floor = [line for line in axes[0].get_lines() if line.get_label() == "non-repeatable RMS floor"]
     assert floor and floor[0].get_ydata()[0] == pytest.approx(12.0)
     with pytest.raises(ValueError):
-        plots.scaling_rms([it], ax=ax, floor=float("nan"))
-    plt.close(fig)
+        plots.scaling_rms([it], floor=float("nan"))
+    plt.close("all")
 
 
 def test_style_draws_at_150_dpi_with_readable_legends():

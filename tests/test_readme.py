@@ -37,16 +37,28 @@ def stage(key, k):
 def test_results_at_a_glance_table_is_the_books_table_1():
     nominal, first, second = (row("nominal"), row("after the 1st iteration"),
                               row("after the 2nd iteration"))
+    header = row("stage")
+    assert header == ["paper", "the paper's design on our rig (order 18)",
+                      "the paper's method, structure chosen from data", "the headline design"]
     assert nominal[0] == pair(paper.value("max_error", "nominal 11.4"), paper.value("rms_error", "nominal 11.4"))
     assert first[0] == pair(paper.value("max_error", "after 1st"), paper.value("rms_error", "after 1st"))
     assert second[0] == pair(paper.value("max_error", "after 2nd"), paper.value("rms_error", "after 2nd"))
-    assert nominal[1] == nominal[2] == pair(CH7["nominal_max"], CH7["nominal_rms"])
+    assert nominal[1] == nominal[2] == nominal[3] == pair(CH7["nominal_max"], CH7["nominal_rms"])
     assert first[1] == stage("paper", 1) and second[1] == stage("paper", 2)
-    assert first[2] == stage("headline", 1) and second[2] == stage("headline", 2)
+    assert first[2] == stage("selected", 1) and second[2] == stage("selected", 2)
+    assert first[3] == stage("headline", 1) and second[3] == stage("headline", 2)
     # the headline's cells are the chapter's prose numbers too
     assert f'{CH7["headline_t1_1_max"]:.0f}' == f'{CH7["after1_max"]:.0f}'
     assert f'{CH7["headline_t1_2_rms"]:.0f}' == f'{CH7["after2_rms"]:.0f}'
     assert CH7["headline_acc_2"] == CH7["headline_accepted_2"]
+
+
+def test_the_paper_selected_summary_in_the_readme_is_the_books():
+    words = {8: "eight", 5: "five", 10: "ten"}
+    expected = (f"over {words[int(CH8['n_seeds'])]} seeds its median error after two iterations is "
+                f"{CH8['ratio_rms_paper_selected_pct']:.0f}% of the nominal RMS and "
+                f"{CH8['ratio_max_paper_selected_pct']:.0f}% of the nominal maximum")
+    assert expected in " ".join(README.split())
 
 
 @pytest.mark.parametrize("text", [
@@ -67,4 +79,4 @@ def test_the_settings_named_in_the_readme_are_the_codes():
     assert f"RK4 at {p['substeps'] / p['sample_time'] / 1e3:.0f} kHz" in flat
     s = designs.design("paper").scalings
     assert f"scalings {100 * min(s):.0f}-{100 * max(s):.0f}%" in flat
-    assert f"four named rig variants" in flat and len(params.rig_variants()) == 4
+    assert "four named rig variants" in flat and len(params.rig_variants()) == 4

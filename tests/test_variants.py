@@ -155,14 +155,9 @@ def test_the_study_gives_the_same_numbers_serially_and_in_parallel():
 
 
 def test_command_line_reproduce_runs_on_a_variant(tmp_path):
-    import subprocess
-    import sys
-
     import pandas as pd
 
-    subprocess.run([sys.executable, "-m", "ehlib", "reproduce", "--rig", "sized", "--out",
-                    str(tmp_path), "--iterations", "1"], check=True, capture_output=True,
-                   timeout=600)
+    assert main(["reproduce", "--rig", "sized", "--out", str(tmp_path), "--iterations", "1"]) == 0
     table = pd.read_csv(tmp_path / "table1.csv")
     assert table["rms_error_um"].iloc[1] < table["rms_error_um"].iloc[0]
 
