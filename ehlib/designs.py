@@ -18,7 +18,7 @@ identified from the independent validation run (:mod:`ehlib.selection`, where th
 measurements behind it are). On seeds 0-9 (seeds 0-7 are the book's seed study) its median error
 after two iterations was 0.53 of the nominal RMS and 0.57 of the maximum, iteration 1 accepted on
 9 of 10; on fresh seeds 1000-1009, never used for a choice, 0.52 and 0.57, iteration 1 accepted
-on 10 of 10. Baseline and two iterations take 1.8
+on 10 of 10. Baseline and two iterations take 1.9
 times as long as the fixed-order design's (``benchmarks/iteration_speed.py``).
 
 ``model`` is the model the controller or the learning direction comes from: ``"periodic"`` (the

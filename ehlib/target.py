@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._jit import jit
+
 
 #: Fractional bits of a stored table below its full scale: a resolution of 2^-20 (1e-6) of the
 #: table's largest entry, far below what identification can resolve, and far above the last-bit
@@ -62,19 +64,45 @@ def stored(x, bits=TABLE_BITS):
 
 
 def rowwise_dot(a, b):
-    """Row-wise sums ``sum_l a[:, l] b[:, l]`` of two (n, m) arrays, accumulated column by column,
-    left to right: the same additions in the same order on every machine (a BLAS or SIMD dot
-    product may sum in an order that depends on the CPU)."""
-    acc = a[:, 0] * b[:, 0]
-    for col in range(1, a.shape[1]):
-        acc = acc + a[:, col] * b[:, col]
-    return acc
+    """Row-wise sums ``sum_l a[:, l] b[:, l]`` of two (n, m) arrays, accumulated left to right:
+    the same additions in the same order on every machine (a BLAS or SIMD dot product may sum in
+    an order that depends on the CPU)."""
+    a = np.ascontiguousarray(a, dtype=float)
+    b = np.ascontiguousarray(b, dtype=float)
+    if a.shape != b.shape or a.ndim != 2:
+        raise ValueError(f"a, b: expected two (n, m) arrays of one shape, got {a.shape}, {b.shape}")
+    return _rowwise_dot(a, b)
 
 
 def matvec(A, x):
-    """``A @ x`` for a matrix (n, m) and a vector (m,), accumulated column by column, left to
-    right (see :func:`rowwise_dot`)."""
-    acc = A[:, 0] * x[0]
-    for col in range(1, A.shape[1]):
-        acc = acc + A[:, col] * x[col]
-    return acc
+    """``A @ x`` for a matrix (n, m) and a vector (m,), each row accumulated left to right (see
+    :func:`rowwise_dot`)."""
+    A = np.ascontiguousarray(A, dtype=float)
+    x = np.ascontiguousarray(x, dtype=float)
+    if A.ndim != 2 or x.shape != (A.shape[1],):
+        raise ValueError(f"A, x: expected (n, m) and (m,), got {A.shape}, {x.shape}")
+    return _matvec(A, x)
+
+
+@jit
+def _rowwise_dot(a, b):
+    n, m = a.shape
+    out = np.empty(n)
+    for i in range(n):
+        acc = a[i, 0] * b[i, 0]
+        for col in range(1, m):
+            acc = acc + a[i, col] * b[i, col]
+        out[i] = acc
+    return out
+
+
+@jit
+def _matvec(A, x):
+    n, m = A.shape
+    out = np.empty(n)
+    for i in range(n):
+        acc = A[i, 0] * x[0]
+        for col in range(1, m):
+            acc = acc + A[i, col] * x[col]
+        out[i] = acc
+    return out
