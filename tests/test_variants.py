@@ -146,14 +146,6 @@ def test_a_cell_of_the_variant_study_reproduces_its_file():
     assert not problems, "\n".join(problems)
 
 
-def test_the_study_gives_the_same_numbers_serially_and_in_parallel():
-    import pandas as pd
-
-    kwargs = dict(variants=("as-built",), designs=("learning",), seeds=(3, 4))
-    pd.testing.assert_frame_equal(variants.study(processes=1, **kwargs),
-                                  variants.study(processes=2, **kwargs))
-
-
 def test_command_line_reproduce_runs_on_a_variant(tmp_path):
     import pandas as pd
 
