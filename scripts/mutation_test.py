@@ -83,13 +83,14 @@ def main():
     known = equivalent()
     counted = {n: s for n, s in status.items() if n not in known}
     killed = sum(s in ("killed", "timeout", "segfault") for s in counted.values())
-    survived = sorted(n for n, s in counted.items() if s == "survived")
+    # a mutant no selected test reaches is not killed: it counts with the survivors
+    survived = sorted(n for n, s in counted.items() if s in ("survived", "no tests"))
     other = sorted(n for n, s in counted.items()
-                   if s not in ("killed", "timeout", "segfault", "survived"))
+                   if s not in ("killed", "timeout", "segfault", "survived", "no tests"))
     total = len(status)
     listed = sum(name in status for name in known)
     print(f"mutants: {total}; equivalent (listed): {listed}; killed: {killed}; "
-          f"survived: {len(survived)}; not run or other: {len(other)}")
+          f"survived or reached by no test: {len(survived)}; not run or other: {len(other)}")
     scored = killed + len(survived)
     if scored:
         print(f"score: {killed}/{scored} = {100 * killed / scored:.1f}% of the non-equivalent "
