@@ -3,7 +3,7 @@ the implementation: by hand, from the defining formula, or by brute force."""
 import numpy as np
 import pytest
 
-from ehlib import evaluation, ident, learning, repetitive, target
+from ehlib import ident, learning, repetitive, target
 from ehlib.evaluation import Evaluation, accept, batch_standard_error
 
 
