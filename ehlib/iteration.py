@@ -354,14 +354,10 @@ class Iteration:
         (``held_out_prediction_um``). One row per candidate; None for a fixed structure."""
         if self.selection is None:
             return None
-        delay = self.identification.periodic.delay
-        fit = _candidate_fit(self.data, delay, self.design)
         v = self.validation
         held = {}
-        for order, window in dict.fromkeys(zip(self.selection.table.order,
-                                               self.selection.table.window)):
-            stats = ident.prediction_error_stats(fit(order, window), v.delta_in, v.delta_x,
-                                                 v.period)
+        for (order, window), model in self.selection.models.items():   # as the selection fitted
+            stats = ident.prediction_error_stats(model, v.delta_in, v.delta_x, v.period)
             held[(order, window)] = float(stats["rms"].mean()) * 1e6
         table = self.selection.table.copy()
         table["held_out_prediction_um"] = [held[(o, w)] for o, w in zip(table.order, table.window)]

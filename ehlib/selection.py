@@ -28,7 +28,7 @@ on one validation model of its own structure, or for the feedforward alone.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -53,10 +53,12 @@ class Selection:
     needs it), ``criterion_um`` (the median perturbed RMS over the validation ensemble, µm;
     infinite where the feedforward did not converge or the loop diverged on most models),
     ``diverged`` (on how many of the ensemble's models the loop diverged) and ``chosen``.
+    ``models`` holds each structure's model from the identification run, by ``(order, window)``.
     """
 
     table: pd.DataFrame
     chosen: tuple
+    models: dict = field(default_factory=dict)
 
     @property
     def order(self):
@@ -138,4 +140,5 @@ def select_structure(fit, validation_fit, r_delta, candidates=CANDIDATES, cycles
     best = int(table["criterion_um"].idxmin())
     table["chosen"] = table.index == best
     chosen = tuple(table.loc[best, ["order", "window", "scheduling"]])
-    return Selection(table=table, chosen=(int(chosen[0]), int(chosen[1]), str(chosen[2])))
+    return Selection(table=table, chosen=(int(chosen[0]), int(chosen[1]), str(chosen[2])),
+                     models=models)
