@@ -603,8 +603,9 @@ def fit_periodic_arx(u, y, period, na, nb, delay, window=0):
     if int(period) != period or period < 1:
         raise ValueError(f"period: must be a positive integer, got {period}")
     period = int(period)
-    if int(window) != window or not 0 <= window < period // 2:
-        raise ValueError(f"window: must be an integer in 0..{period // 2 - 1}, got {window}")
+    widest = max(period // 2 - 1, 0)          # a window narrower than half the period
+    if int(window) != window or not 0 <= window <= widest:
+        raise ValueError(f"window: must be an integer in 0..{widest}, got {window}")
     window = int(window)
     if y.size % period:
         raise ValueError(f"u, y: length {y.size} is not a whole number of periods of {period}")

@@ -95,4 +95,4 @@ CASES = [
 def test_bad_input_raises_a_clear_value_error(call, argument):
     with pytest.raises(ValueError) as info:
         call()
-    assert argument in str(info.value)
+    assert str(info.value).startswith(argument + ":"), str(info.value)

@@ -284,3 +284,33 @@ def test_require_stable_refuses_an_unstable_loop_and_only_warns_when_forced():
     with pytest.warns(RuntimeWarning, match="unstable"):
         result = lifted.require_stable(c, flipped, force=True)
     assert not result.stable and result.spectral_radius >= 1
+
+
+# --------------------------------------------------------------------------------------------
+# eq. (13) and its standard errors: each point's own least squares, written out by hand
+
+def test_the_periodic_fit_and_its_standard_errors_are_each_points_own_least_squares():
+    period, na, nb, delay = 4, 2, 1, 1
+    rng = np.random.default_rng(11)
+    u = rng.standard_normal(period * 15)
+    y = ident.random_periodic_arx(period, na, nb, delay=delay, seed=12).simulate(u)
+    y = y + 1e-2 * rng.standard_normal(y.size)                 # noise: nonzero residuals
+    model = ident.fit_periodic_arx(u, y, period, na, nb, delay)
+    se_A, se_B = ident.periodic_standard_errors(model, u, y)
+    assert se_A.shape == (period, na) and se_B.shape == (period, nb + 1)
+    lag = max(na, delay + nb)
+    for j in range(period):
+        rows, target_ = [], []
+        for k in range(lag, y.size):
+            if k % period == j:
+                rows.append([-y[k - 1], -y[k - 2], u[k - 1], u[k - 2]])
+                target_.append(y[k])
+        P, t = np.array(rows), np.array(target_)
+        theta = np.linalg.solve(P.T @ P, P.T @ t)
+        np.testing.assert_allclose(model.A[j, 1:], theta[:na], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(model.B[j], theta[na:], rtol=1e-9, atol=1e-12)
+        residual = t - P @ theta
+        sigma2 = residual @ residual / (len(t) - 4)
+        se = np.sqrt(sigma2 * np.diag(np.linalg.inv(P.T @ P)))
+        np.testing.assert_allclose(se_A[j], se[:na], rtol=1e-8)
+        np.testing.assert_allclose(se_B[j], se[na:], rtol=1e-8)
