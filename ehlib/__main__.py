@@ -9,6 +9,9 @@ a named design (``--design``, default the learning design; ``designs`` lists the
 ``DIR/table1.csv`` (the columns of :meth:`ehlib.procedure.Reproduction.table1`) and the figures 4
 to 9 as PNG files; a design that chooses its model structure from data (``paper-selected``) also
 writes ``DIR/selection.csv``, every candidate's criterion in each iteration (:mod:`ehlib.selection`).
+``DIR/inputs.csv`` holds what would go to the valve: one row per point of the period, the column
+``nominal`` (the baseline's input) and one column per iteration (``iteration 1``, ...) with the
+fixed input in force after it, in m (:meth:`ehlib.procedure.Reproduction.inputs_table`).
 
 ``fit --csv LOG --period N --order n --delay d [--nb m] [--window w] --out MODEL`` fits the
 periodic ARX model of eq. (13) to a CSV log of your own machine (:mod:`ehlib.logs`) and saves it
@@ -65,6 +68,7 @@ def _reproduce(args):
                     variant=args.rig)
     table = rep.table1()
     table.round(3).to_csv(out / "table1.csv", index=False)
+    rep.inputs_table().to_csv(out / "inputs.csv", index=False, float_format="%.9g")
     chosen = [it.selection.table.assign(iteration=it.index) for it in rep.iterations
               if it.selection is not None]
     if chosen:                        # a design that chose its structure: every candidate's figure
@@ -81,7 +85,7 @@ def _reproduce(args):
     shown = table[["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "accepted",
                    "candidate_max_um", "candidate_rms_um", "order", "scheduling"]]
     print(shown.round(1).to_string(index=False))
-    print(f"wrote {out / 'table1.csv'} and {len(figures)} figures in {time.perf_counter() - t0:.1f} s")
+    print(f"wrote {out / 'table1.csv'}, {out / 'inputs.csv'} and {len(figures)} figures in {time.perf_counter() - t0:.1f} s")
     return 0
 
 

@@ -46,11 +46,22 @@ learning design's, with their reasons:
   result runs with a loop that learns from the last revolution, through the same gain. The rig's
   non-repeatable error at the nose is correlated 0.74-0.78 from one revolution to the next (its
   supply drifts slowly), so the loop follows part of it. On seeds 0-9 the median error after
-  two iterations, as a share of the nominal, went from 0.38 (RMS) / 0.46 (max) without it to
+  two iterations, as a share of the nominal (measured before the learning band), went from
+  0.38 (RMS) / 0.46 (max) without it to
   0.33 / 0.42 with gain 0.3, 0.31 / 0.40 with 0.6 and 0.30 / 0.39 with 0.9 (corrections half
   as large again); forget 0.8 and 0.97 did no differently. Where the loop makes the result worse
   beyond the noise (a valve on its stop winds it up: the ``saturating`` rig), the fixed input is
   evaluated instead;
+* ``band = 20`` (:data:`LEARNING_BAND`): the input is learnt in cam harmonics 0-20 only (up to
+  200 Hz; :func:`ehlib.learning.harmonic_basis`), by the learning law and its online loop. The
+  ILC literature's robustness filter, made exact as a basis (basis-function ILC): what the
+  learning put above the band did not lower the error and is noise and model error fed back,
+  and with the band the convergence check on the validation model certifies the whole learnt
+  input (:func:`ehlib.learning.certificate`). Chosen on seeds 0-9 (``scripts/band_study.py``,
+  ``data/band_study.csv``, chapter 8's trade-off figure) among harmonics 0-9, 0-12, 0-15, 0-20,
+  0-30 and no band: 0-20 gave the lowest median error after two iterations, RMS and maximum.
+  Cutting at harmonic 9 leaves the neighbourhood of the oil-column mode (95-125 Hz), where the
+  learnt input does work, unlearnt;
 * ``select="best"``: the iteration's input is the trial input with the lowest running-median
   error, not the last one, which guards against a learning that wanders off late;
 * results evaluated over 100 revolutions, against the nominal measured afresh over 100
@@ -105,6 +116,9 @@ class Design:
     select: str = "best"             # the iteration's input: the "best" trial or the "last" update
     online: float = 0.0              # gain of the online loop run with the result (0: none)
     online_forget: float = 0.9       # its factor on the previous correction
+    # the learning band: the highest cam harmonic the input is learnt in (None: every one),
+    # for the learning law and its online loop (ehlib.learning.harmonic_basis)
+    band: int | None = None
 
     def __post_init__(self):
         # per-iteration settings may be given as one value for every iteration
@@ -158,6 +172,10 @@ class Design:
             if not (np.isfinite(self.online_forget) and 0 < self.online_forget <= 1):
                 raise ValueError(f"online_forget: expected a factor in (0, 1], "
                                  f"got {self.online_forget}")
+            if self.band is not None and (isinstance(self.band, bool) or int(self.band) !=
+                                          self.band or self.band < 0):
+                raise ValueError(f"band: expected the highest harmonic learnt, an integer >= 0, "
+                                 f"or None, got {self.band!r}")
             for name in ("trials", "hold"):
                 values = getattr(self, name)
                 if not values or not all(int(v) == v and v >= 1 for v in values):
@@ -192,13 +210,16 @@ def _of_iteration(values, k):
 
 
 _LOW_ORDER = dict(order=2, window=3)
-_LEARNING = dict(online=0.6, **_LOW_ORDER)      # the headline's, shared by its model ablations
+#: The learning band of the headline design: cam harmonics 0-20 (up to 200 Hz), chosen on seeds
+#: 0-9 from data/band_study.csv (module docstring).
+LEARNING_BAND = 20
+_LEARNING = dict(online=0.6, band=LEARNING_BAND, **_LOW_ORDER)   # shared by its model ablations
 
 #: The designs by name. ``learning`` is the book's headline, ``paper`` the paper's own.
 DESIGNS = {d.name: d for d in (
-    Design("learning", "learning from the measured error; periodic model (order 2, window 3) "
-           "as the learning direction, the result run with an online loop from the last "
-           "revolution (beyond the paper; the default)", "learning", **_LEARNING),
+    Design("learning", "learning from the measured error in cam harmonics 0-20; periodic model "
+           "(order 2, window 3) as the learning direction, the result run with an online loop "
+           "from the last revolution (beyond the paper; the default)", "learning", **_LEARNING),
     Design("paper", "the paper: order 18 periodic models (eq. 13), periodic repetitive control "
            "(eq. 15) + offline feedforward, scalings 25-100% tried on the rig", "repetitive",
            order=18, window=0),
@@ -210,7 +231,7 @@ DESIGNS = {d.name: d for d in (
     Design("low-order-rc", "the paper's repetitive control (eq. 15) from order 2 periodic "
            "models fitted on a window of +-3 points", "repetitive", **_LOW_ORDER),
     Design("learning-fixed", "ablation: the learning design with its result held fixed (no "
-           "online loop)", "learning", **_LOW_ORDER),
+           "online loop)", "learning", band=LEARNING_BAND, **_LOW_ORDER),
     Design("learning-lti", "ablation: learning with a time-invariant model re-identified about "
            "each nominal", "learning", model="lti", **_LEARNING),
     Design("learning-averaged", "ablation: learning with the periodic model averaged over the "

@@ -294,6 +294,8 @@ class Iteration:
     online_decision: object = None         # and its decision; the fixed input was then decided on
     learning: learning.LearningResult = None
     steps: np.ndarray = None               # learning method: the step of each trial
+    certificate: object = None             # learning method: learning.Certificate on the
+    #                                        validation model (None without one)
     selection: object = None               # ehlib.selection.Selection (a design with candidates)
     failure: str = ""
 
@@ -521,7 +523,8 @@ def _learning_result(it, rig, model, val_model):
     except ValueError as exc:                  # the identified model has no periodic steady state
         it.failure = f"no learning direction: {exc}"
         return
-    it.law = learning.NormOptimalILC(G, mu=d.mu, step=first, rho=d.rho)
+    basis = None if d.band is None else learning.harmonic_basis(G.shape[0], d.band)
+    it.law = learning.NormOptimalILC(G, mu=d.mu, step=first, rho=d.rho, basis=basis)
     it.spectral_radius = it.law.spectral_radius()
     try:
         G_val = learning.lifted_operator(val_model)
@@ -530,13 +533,19 @@ def _learning_result(it, rig, model, val_model):
     it.validation_spectral_radius = (float("nan") if G_val is None
                                      else it.law.spectral_radius(G_val))
     if d.online:
-        online = learning.OnlineLearning(it.law.gain, d.online, d.online_forget)
+        online = learning.OnlineLearning(it.law.gain, d.online, d.online_forget, basis=basis)
         if G_val is not None:
             it.online_validation_radius = online.spectral_radius(G_val)
         # run online only where the loop is stable on the model from the independent run
         if it.online_validation_radius < 1:
             it.online = online
     it.steps = learning.step_schedule(first, last, trials)
+    if G_val is not None:
+        # the noise of one trial's error: the nominal's non-repeatable RMS, not reduced for the
+        # averaging over the trial's periods (the drifting supply correlates them)
+        it.certificate = learning.certificate(
+            it.law, G_val, it.reference - data.x_nom, it.steps,
+            noise_rms=it.nominal_check.metrics["nonrepeatable_rms"])
     rig.reset()
     rig.advance(np.tile(data.in_nom, 5))
     plant = repetitive.rig_deviation_plant(rig, data.in_nom, data.x_nom)

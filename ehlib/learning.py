@@ -27,6 +27,12 @@ The pieces, each one small function or object:
   about its nominal trajectories through :func:`ehlib.repetitive.rig_deviation_plant`, a model
   through :func:`ehlib.repetitive.model_plant`, or hardware): hold the input for ``hold``
   periods, average the error of the periods after the first (the transient), update, repeat.
+* :func:`harmonic_basis` -- the learning band: with ``basis=`` the law learns only inputs in
+  the span of the period's harmonics 0..H (basis-function ILC), the exact form of the
+  literature's robustness filter.
+* :func:`certificate` -- the convergence check on a model the law was not designed on: the
+  spectral radius and norm of the trial map restricted to the band, and the input the trials
+  reach there with the measured noise; what it does not cover is said with it.
 * :class:`OnlineLearning` -- the same gain applied *while the plant runs*, from one period to
   the next, on top of a fixed input: ``v <- forget v + gain K e`` after every period. The rig's
   non-repeatable error is correlated from one revolution to the next (its supply drifts slowly),
@@ -130,6 +136,71 @@ def _check_step(step):
     return step
 
 
+def harmonic_basis(N, harmonics):
+    """The learning band: an orthonormal basis of the N-periodic signals made of the period's
+    harmonics 0..``harmonics`` (the mean, then a cosine and a sine for each harmonic).
+
+    With it :class:`NormOptimalILC` learns only inputs within the band: the norm-optimal update
+    restricted to the span of the basis (basis-function ILC; van de Wijdeven and Bosgra 2010).
+    It is the trial-domain robustness filter of the ILC literature made exact: an input
+    component above the band is never learnt, so neither the measured noise nor the model's
+    error there can accumulate in it, and the subspace the input lives in is known, which is
+    what makes a convergence check on it a certificate (:func:`certificate`).
+
+    Parameters
+    ----------
+    N : int
+        Points of the period, >= 1.
+    harmonics : int
+        The highest harmonic kept, an integer in 0 .. (N - 1) // 2 (below the Nyquist rate, so
+        that every column has its own sine and cosine). For the cam at 10 revolutions a second,
+        harmonic h is h x 10 Hz.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, 2 harmonics + 1)
+        Orthonormal columns: ``F.T @ F`` is the identity.
+
+    Raises
+    ------
+    ValueError
+        ``N`` not a positive integer, ``harmonics`` not an integer in the range above.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib import learning
+    >>> F = learning.harmonic_basis(200, 20)
+    >>> F.shape, bool(np.allclose(F.T @ F, np.eye(41)))
+    ((200, 41), True)
+    """
+    if isinstance(N, bool) or int(N) != N or N < 1:
+        raise ValueError(f"N: must be a positive integer, got {N}")
+    N = int(N)
+    if isinstance(harmonics, bool) or int(harmonics) != harmonics \
+            or not 0 <= harmonics <= (N - 1) // 2:
+        raise ValueError(f"harmonics: must be an integer in 0..{(N - 1) // 2}, got {harmonics}")
+    k = np.arange(N)
+    columns = [np.full(N, 1.0 / np.sqrt(N))]
+    for h in range(1, int(harmonics) + 1):
+        columns += [np.sqrt(2.0 / N) * np.cos(2 * np.pi * h * k / N),
+                    np.sqrt(2.0 / N) * np.sin(2 * np.pi * h * k / N)]
+    return np.column_stack(columns)
+
+
+def _check_basis(basis, N):
+    """``basis`` as an (N, m) array of orthonormal columns, or None."""
+    if basis is None:
+        return None
+    F = np.asarray(basis, dtype=float)
+    if F.ndim != 2 or F.shape[0] != N or not 1 <= F.shape[1] <= N or not np.all(np.isfinite(F)):
+        raise ValueError(f"basis: expected a finite ({N}, m) matrix with 1 <= m <= {N}, "
+                         f"got shape {F.shape}")
+    if not np.allclose(F.T @ F, np.eye(F.shape[1]), atol=1e-9):
+        raise ValueError("basis: its columns must be orthonormal (harmonic_basis)")
+    return F
+
+
 class NormOptimalILC:
     """Norm-optimal learning update with penalties on the input change and the input, and a step.
 
@@ -156,7 +227,12 @@ class NormOptimalILC:
     bounds : tuple of (array_like or float), optional
         ``(lower, upper)`` limits on the total input deviation after the update; the update is
         then the bounded least-squares solution (:func:`scipy.optimize.lsq_linear`) scaled by
-        the step. Scalars apply to every sample.
+        the step. Scalars apply to every sample. Not with ``basis``.
+    basis : array_like, shape (N, m), optional
+        Orthonormal columns F spanning the inputs that are learnt (:func:`harmonic_basis`: the
+        learning band). The update is then the minimiser over ``du = F a``: ``K = F (F^T G^T G
+        F + (mu + rho) ||G||^2 I)^-1 F^T G^T`` and ``L = rho ||G||^2 F (...)^-1 F^T``; an input
+        that starts in the span stays in it. Default None: every input (no band).
 
     Attributes
     ----------
@@ -174,6 +250,8 @@ class NormOptimalILC:
         K and L of the unbounded update ``du = step (K e - L delta_in)``.
     bounds : tuple of numpy.ndarray or None
         ``(lower, upper)``, each of shape (N,), or None.
+    basis : numpy.ndarray, shape (N, m), or None
+        The band's basis F, or None.
 
     Raises
     ------
@@ -190,7 +268,7 @@ class NormOptimalILC:
     array([ 0.99,  0.  , -0.99])
     """
 
-    def __init__(self, G, mu=1e-2, step=0.5, rho=0.0, bounds=None):
+    def __init__(self, G, mu=1e-2, step=0.5, rho=0.0, bounds=None, basis=None):
         G = np.asarray(G, dtype=float)
         if G.ndim != 2 or G.shape[0] != G.shape[1] or G.shape[0] < 1:
             raise ValueError(f"G: expected a square (N, N) matrix, got shape {G.shape}")
@@ -210,11 +288,21 @@ class NormOptimalILC:
             raise ValueError("G: is zero; the model has no gain to learn with")
         self.penalty = self.mu * self.norm ** 2          # on the change du
         self.input_penalty = self.rho * self.norm ** 2   # on delta_in + du
-        inverse = np.linalg.inv(G.T @ G + (self.penalty + self.input_penalty) * np.eye(self.N))
+        self.basis = _check_basis(basis, self.N)
+        if self.basis is not None and bounds is not None:
+            raise ValueError("bounds: not available with a basis (the band limits the input)")
+        F = np.eye(self.N) if self.basis is None else self.basis
+        GF = G @ F
+        inverse = np.linalg.inv(GF.T @ GF + (self.penalty + self.input_penalty)
+                                * np.eye(F.shape[1]))
         # K from the error and L from the input itself, stored as the rig's real-time target
         # holds them (ehlib.target.stored): the same gains on every machine
-        self.gain = stored(inverse @ G.T)
-        self.leak = stored(self.input_penalty * inverse)
+        if self.basis is None:
+            self.gain = stored(inverse @ G.T)
+            self.leak = stored(self.input_penalty * inverse)
+        else:
+            self.gain = stored(F @ inverse @ GF.T)
+            self.leak = stored(self.input_penalty * (F @ inverse @ F.T))
         self.bounds = None
         if bounds is not None:
             try:
@@ -236,6 +324,9 @@ class NormOptimalILC:
         if self.rho:
             raise ValueError("rho: the contraction factors hold for rho = 0 only; use "
                              "spectral_radius() for a law with an input penalty")
+        if self.basis is not None:
+            raise ValueError("basis: the contraction factors are for a law without a band; use "
+                             "spectral_radius(), which is restricted to the band")
         s = np.linalg.svd(self.G, compute_uv=False)
         return 1.0 - self.step * s ** 2 / (s ** 2 + self.penalty)
 
@@ -247,13 +338,27 @@ class NormOptimalILC:
         converges on that plant if and only if the radius is below 1: the trial-domain
         counterpart of the lifted test of eq. (16). With ``G`` from a model identified on other
         data it tells whether the learning survives the model's error. With ``rho = 0`` and the
-        own model it is 1 up to rounding for directions the model has no gain in."""
+        own model it is 1 up to rounding for directions the model has no gain in.
+
+        With a band (``basis`` F) the map is restricted to the inputs that are learnt, ``I - step
+        F^T (K G + L) F``: every input the learning produces lies in the span of F, so that is
+        all the map acts on, and the radius certifies convergence of the whole learnt input."""
+        return float(np.max(np.abs(np.linalg.eigvals(self.trial_map(G, step)))))
+
+    def trial_map(self, G=None, step=None):
+        """The trial-to-trial map of the learnt input on a plant ``G``: ``I - step (K G + L)``,
+        or with a band its restriction ``I - step F^T (K G + L) F`` to the band's coordinates
+        (:meth:`spectral_radius`). Its 2-norm below 1 is the condition for the input's
+        distance to its limit to fall monotonically, trial by trial."""
         G = self.G if G is None else np.asarray(G, dtype=float)
         if G.shape != self.G.shape or not np.all(np.isfinite(G)):
             raise ValueError(f"G: expected a finite ({self.N}, {self.N}) matrix")
         step = self.step if step is None else _check_step(step)
-        T = np.eye(self.N) - step * (self.gain @ G + self.leak)
-        return float(np.max(np.abs(np.linalg.eigvals(T))))
+        M = self.gain @ G + self.leak
+        if self.basis is None:
+            return np.eye(self.N) - step * M
+        F = self.basis
+        return np.eye(F.shape[1]) - step * (F.T @ M @ F)
 
     def update(self, delta_in, e, step=None):
         """The new input deviation ``delta_in + du`` from the current one and the error ``e``.
@@ -299,6 +404,9 @@ class OnlineLearning:
         Step from the last period's error, in (0, 2).
     forget : float, optional
         Factor on the previous correction, in (0, 1] (default 0.9).
+    basis : array_like, shape (N, m), optional
+        The learning band of the law ``K`` comes from (:attr:`NormOptimalILC.basis`), for the
+        stability check restricted to it; None (default) checks every direction.
 
     Raises
     ------
@@ -321,10 +429,11 @@ class OnlineLearning:
     True
     """
 
-    def __init__(self, K, gain, forget=0.9):
+    def __init__(self, K, gain, forget=0.9, basis=None):
         K = np.asarray(K, dtype=float)
         if K.ndim != 2 or K.shape[0] != K.shape[1] or not np.all(np.isfinite(K)):
             raise ValueError(f"K: expected a finite square matrix, got shape {K.shape}")
+        self.basis = _check_basis(basis, K.shape[0])
         gain, forget = float(gain), float(forget)
         if not (np.isfinite(gain) and 0 < gain < 2):
             raise ValueError(f"gain: must lie in (0, 2), got {gain}")
@@ -341,11 +450,17 @@ class OnlineLearning:
 
     def spectral_radius(self, G):
         """Spectral radius of ``forget I - gain K G``, the period-to-period map of the correction
-        on a plant with lifted operator ``G`` (below 1: stable)."""
+        on a plant with lifted operator ``G`` (below 1: stable). With a band (``basis`` F, the
+        learning law's, whose K maps into its span) the map restricted to it, ``forget I - gain
+        F^T K G F``: the correction never leaves the band."""
         G = np.asarray(G, dtype=float)
         if G.shape != self.K.shape or not np.all(np.isfinite(G)):
             raise ValueError(f"G: expected a finite ({self.N}, {self.N}) matrix")
-        T = self.forget * np.eye(self.N) - self.gain * (self.K @ G)
+        if self.basis is None:
+            T = self.forget * np.eye(self.N) - self.gain * (self.K @ G)
+        else:
+            F = self.basis
+            T = self.forget * np.eye(F.shape[1]) - self.gain * (F.T @ self.K @ G @ F)
         return float(np.max(np.abs(np.linalg.eigvals(T))))
 
 
@@ -577,3 +692,112 @@ def run_learning(advance, law, r_delta, trials, hold=3, delta_in=None, steps=Non
     error = r_delta[None, :] - y
     return LearningResult(error=error, output=y, input=u_all, inputs=np.array(inputs),
                           trial_errors=np.array(used), hold=hold)
+
+
+@dataclass
+class Certificate:
+    """What the learning's convergence check on a model certifies (:func:`certificate`).
+
+    ``radius`` and ``norm`` are the largest spectral radius and 2-norm of the trial-to-trial map
+    of the learnt input (:meth:`NormOptimalILC.trial_map`, restricted to the band when there is
+    one) over the step sizes of the schedule, on the model ``G`` given; ``dimension`` the
+    dimension of the subspace the input is learnt in (N without a band). ``input_peak`` is the
+    largest absolute input of the trials simulated on ``G`` from no input (m), ``noise_peak``
+    three standard deviations of the largest point's input that the measured noise adds by the
+    last trial (m), for noise independent from trial to trial.
+    """
+
+    radius: float
+    norm: float
+    dimension: int
+    input_peak: float
+    noise_peak: float
+
+    @property
+    def certified(self):
+        """True when the radius is below 1: on ``G`` the learnt input converges."""
+        return bool(self.radius < 1)
+
+    @property
+    def input_bound(self):
+        """``input_peak + noise_peak``: how far the input can go on ``G`` with that noise, m."""
+        return self.input_peak + self.noise_peak
+
+
+def certificate(law, G, r_delta, steps, noise_rms=0.0):
+    """The convergence check of a learning law on a model it was not designed on.
+
+    On the model ``G`` (the lifted operator of the model identified from an independent run):
+    the spectral radius and 2-norm of the trial map of the learnt input, restricted to the band
+    (``law.basis``) if the law has one, for each step of ``steps`` (the largest is reported; as
+    ``|1 - s lambda|`` is convex in s, the schedule's first and last steps bound the rest); and
+    the input the trials reach on ``G``: ``a <- (I - s X) a + s F^T K r_delta`` from a = 0 with
+    ``X = F^T (K G + L) F``, and three standard deviations of the input that independent noise
+    of ``noise_rms`` at each point of each trial's error adds, its covariance propagated through
+    the same map (``S <- T S T^T + s^2 noise_rms^2 F^T K K^T F``).
+
+    Without a band the radius is 1 up to rounding (the directions the model cannot move are
+    never corrected and never decay), so it certifies nothing; with one, below 1 certifies that
+    the whole learnt input converges on ``G``. Not covered: the difference between ``G`` and
+    the plant (a second model is a sample of it, not a bound), noise correlated from trial to
+    trial (the rig's slowly drifting supply), and the bounds of a bounded law.
+
+    Parameters
+    ----------
+    law : NormOptimalILC
+        The learning law (its gain, leak and band).
+    G : array_like, shape (N, N)
+        The model checked on.
+    r_delta : array_like, shape (N,)
+        The perturbed reference learnt.
+    steps : array_like
+        The step of each trial (:func:`step_schedule`), each in (0, 2).
+    noise_rms : float, optional
+        Standard deviation of each point of one trial's measured error, m, >= 0 (default 0).
+
+    Returns
+    -------
+    Certificate
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib import ident, learning
+    >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
+    >>> G = learning.lifted_operator(model, 50)
+    >>> r = 1e-4 * np.sin(2 * np.pi * np.arange(50) / 50)
+    >>> banded = learning.NormOptimalILC(G, basis=learning.harmonic_basis(50, 5))
+    >>> c = learning.certificate(banded, 1.1 * G, r, learning.step_schedule(0.5, 0.1, 20))
+    >>> c.certified, c.dimension, round(c.radius, 3)
+    (True, 11, 0.892)
+    """
+    G = np.asarray(G, dtype=float)
+    law.trial_map(G)                                       # checks G
+    r_delta = _finite_vector("r_delta", r_delta, law.N)
+    steps = np.asarray(steps, dtype=float).ravel()
+    if steps.size < 1:
+        raise ValueError("steps: expected at least one step")
+    for s in steps:
+        _check_step(s)
+    if not (np.isfinite(noise_rms) and noise_rms >= 0):
+        raise ValueError(f"noise_rms: must be finite and >= 0, got {noise_rms}")
+    F = np.eye(law.N) if law.basis is None else law.basis
+    maps = {float(s): law.trial_map(G, s) for s in (steps.max(), steps.min())}
+    radius = max(float(np.max(np.abs(np.linalg.eigvals(T)))) for T in maps.values())
+    norm = max(float(np.linalg.norm(T, 2)) for T in maps.values())
+    FK = F.T @ law.gain                                    # (m, N): the learnt coordinates
+    X = F.T @ (law.gain @ G + law.leak) @ F
+    drive = FK @ r_delta
+    QQ = (noise_rms ** 2) * (FK @ FK.T)
+    a = np.zeros(F.shape[1])
+    S = np.zeros((F.shape[1], F.shape[1]))
+    peak = 0.0
+    eye = np.eye(F.shape[1])
+    for s in steps:
+        T = eye - s * X
+        a = T @ a + s * drive
+        S = T @ S @ T.T + s ** 2 * QQ
+        peak = max(peak, float(np.max(np.abs(F @ a))))
+    spread = float(np.sqrt(max(np.max(np.einsum("ij,jk,ik->i", F, S, F)), 0.0)))
+    return Certificate(radius=radius, norm=norm, dimension=int(F.shape[1]), input_peak=peak,
+                       noise_peak=3.0 * spread)

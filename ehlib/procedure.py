@@ -52,6 +52,22 @@ class Reproduction:
         """Repeatable full-reference errors r - x_am (N,) of the nominal in force at each stage."""
         return [n.evaluation.repeatable_error for n in self.nominals]
 
+    def inputs_table(self):
+        """What would go to the valve: one row per point of the period (``point``, 0..N-1), the
+        baseline's input (``nominal``) and, for each iteration k, the fixed input in force after
+        it (``iteration k``: its own result if accepted, else the one before), in m. A design run
+        with an online loop adds that loop's corrections to the fixed input while the rig runs;
+        they are not in the table."""
+        in_force = {n.stage: n.in_nom for n in self.nominals}
+        columns = {"nominal": self.nominals[0].in_nom}
+        current = self.nominals[0].in_nom
+        for it in self.iterations:
+            current = in_force.get(f"iteration {it.index}", current)
+            columns[f"iteration {it.index}"] = current
+        table = pd.DataFrame(columns)
+        table.insert(0, "point", np.arange(table.shape[0]))
+        return table
+
     def prediction_comparison(self, k, on="identification"):
         """Figure 6 data: prediction-error statistics of iteration k's periodic model and of
         iteration k-1's, both on iteration k's perturbation data: its identification run (the

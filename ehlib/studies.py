@@ -117,3 +117,99 @@ def map_summary(table):
     out["accepted"] = results.groupby(keys, sort=False)["accepted"].apply(
         lambda a: float(np.mean([v in (True, "True") for v in a])))
     return out.reset_index()
+
+
+# --------------------------------------------------------------------------------------------
+# The learning band of the headline design (chapter 8): the error against the band
+
+#: The bands compared: the highest cam harmonic learnt (None: every one, no band).
+BAND_HARMONICS = (9, 12, 15, 20, 30, None)
+#: The seeds the band is chosen on, and fresh seeds it is then checked on.
+BAND_SEEDS = tuple(range(10))
+BAND_FRESH_SEEDS = tuple(range(1000, 1010))
+#: Frequency bands of the input's spectrum (Hz; cam harmonic h is h x 10 Hz): below the cam's
+#: error, cam harmonics 6-9 (where the error is), around the 108 Hz oil-column mode, and above.
+SPECTRUM_BANDS_HZ = ((0, 55), (55, 95), (95, 125), (125, 205), (205, 305), (305, 1000))
+
+
+def band_label(harmonics):
+    """The column label of a band: ``"H = 12"``, or ``"none"``."""
+    return "none" if harmonics is None else f"H = {int(harmonics)}"
+
+
+def periodic_spectrum_rms(signal, sample_time, edges):
+    """RMS of one period of an N-periodic ``signal`` in each frequency band ``(low, high)`` Hz
+    of ``edges`` (a harmonic at f belongs to the band with low <= f < high), by Parseval on its
+    discrete Fourier transform: the squares of the bands add up to the signal's mean square."""
+    signal = np.asarray(signal, dtype=float)
+    N = signal.size
+    c = np.fft.rfft(signal) / N
+    power = np.abs(c) ** 2
+    power[1:(N + 1) // 2] *= 2                   # the negative frequencies (not 0 or Nyquist)
+    freq = np.arange(power.size) / (N * sample_time)
+    return [float(np.sqrt(np.sum(power[(freq >= lo) & (freq < hi)]))) for lo, hi in edges]
+
+
+def band_job(job):
+    """One cell of the band study: ``(harmonics, seed)`` -> the Table 1 rows of the headline
+    design with that band, labelled, and for each stage the input in force as a deviation from
+    the baseline's: its RMS in each of :data:`SPECTRUM_BANDS_HZ` (µm), its RMS above the band
+    learnt, its peak, and the main spool's peak travel over three revolutions (from the rig's
+    insides, :func:`ehlib.rig.simulate`: what a spool position sensor would show)."""
+    from . import rig as rig_module
+    from .procedure import labelled, reproduce
+
+    harmonics, seed = job
+    rep = reproduce(seed=seed, iterations=ITERATIONS, design="learning", band=harmonics)
+    table = labelled(rep.table1(), {"band": band_label(harmonics), "seed": int(seed)})
+    ts = rig_module.Rig(seed=0).sample_time
+    base = rep.nominals[0].in_nom
+    N = base.size
+    f_band = np.inf if harmonics is None else (harmonics + 0.5) / (N * ts)
+    accepted = {n.stage: n.in_nom for n in rep.nominals}
+    rows, in_force = [], base
+    for stage in table["stage"]:               # an iteration not accepted leaves the last one
+        in_force = accepted.get(stage, in_force)
+        d = in_force - base
+        row = dict(zip([f"input_{lo}_{hi}_hz_um" for lo, hi in SPECTRUM_BANDS_HZ],
+                       1e6 * np.array(periodic_spectrum_rms(d, ts, SPECTRUM_BANDS_HZ))))
+        row["input_above_band_um"] = 1e6 * periodic_spectrum_rms(d, ts, [(f_band, np.inf)])[0] \
+            if np.isfinite(f_band) else 0.0
+        row["input_peak_um"] = 1e6 * float(np.max(np.abs(d)))
+        record = rig_module.simulate(np.tile(in_force, 3), seed=seed)
+        row["spool_peak"] = float(np.max(np.abs(record.states[N:, 3])))
+        rows.append(row)
+    return pd.concat([table.reset_index(drop=True), pd.DataFrame(rows)], axis=1)
+
+
+def band_study(processes=None, harmonics=BAND_HARMONICS, seeds=BAND_SEEDS):
+    """The band study as a DataFrame, one row per (band, seed, stage)."""
+    from .procedure import run_jobs
+
+    jobs = [(h, s) for h in harmonics for s in seeds]
+    return pd.concat(run_jobs(band_job, jobs, processes), ignore_index=True)
+
+
+def band_summary(table):
+    """One row per band: the median over seeds of the error after two iterations as a share of
+    the nominal (``rms_ratio``, ``max_ratio``), the seeds whose first iteration was accepted
+    (``improved``, of ``seeds``), and the medians of the final input's spectrum, peak and spool
+    travel."""
+    last = f"iteration {ITERATIONS}"
+    out = []
+    for band, group in table.groupby("band", sort=False):
+        wide = group.pivot_table(index="seed", columns="stage",
+                                 values=["rms_error_um", "max_error_um"])
+        first = group[group.stage == "iteration 1"]
+        final = group[group.stage == last]
+        row = {"band": band,
+               "rms_ratio": float((wide[("rms_error_um", last)]
+                                   / wide[("rms_error_um", "nominal")]).median()),
+               "max_ratio": float((wide[("max_error_um", last)]
+                                   / wide[("max_error_um", "nominal")]).median()),
+               "improved": int(sum(v in (True, "True") for v in first["accepted"])),
+               "seeds": int(first.shape[0])}
+        spectral = [c for c in group.columns if c.startswith("input_") or c == "spool_peak"]
+        row.update({c: float(final[c].median()) for c in spectral})
+        out.append(row)
+    return pd.DataFrame(out)

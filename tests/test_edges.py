@@ -27,7 +27,7 @@ def test_the_documented_defaults():
     assert defaults(ident.held_uniform)["hold"] == 7
     assert defaults(ident.estimate_delay) == {"max_delay": 10, "n_taps": 60, "significance": 4.0}
     assert defaults(learning.NormOptimalILC) == {"mu": 1e-2, "step": 0.5, "rho": 0.0,
-                                                 "bounds": None}
+                                                 "bounds": None, "basis": None}
     assert defaults(learning.run_learning)["hold"] == 3
     assert defaults(repetitive.feedforward) == {"max_cycles": 400, "tol": 1e-3,
                                                 "controller": None}

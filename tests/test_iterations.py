@@ -202,6 +202,17 @@ def test_command_line_reproduce_is_deterministic(tmp_path, headline):
     np.testing.assert_allclose(table["rms_error_um"], np.round(rms, 3), atol=1e-3)
     for k in (4, 5, 6, 7, 8, 9):
         assert (tmp_path / f"figure{k}.png").is_file()
+    # what would go to the valve: the baseline's input and the fixed input after each iteration
+    inputs = pd.read_csv(tmp_path / "inputs.csv")
+    assert list(inputs.columns) == ["point", "nominal", "iteration 1", "iteration 2"]
+    np.testing.assert_array_equal(inputs["point"], np.arange(200))
+    in_force = {n.stage: n.in_nom for n in headline.nominals}
+    np.testing.assert_allclose(inputs["nominal"], headline.nominals[0].in_nom, rtol=1e-8)
+    current = headline.nominals[0].in_nom
+    for k in (1, 2):
+        current = in_force.get(f"iteration {k}", current)
+        np.testing.assert_allclose(inputs[f"iteration {k}"], current, rtol=1e-8, atol=1e-15)
+    assert 5e-3 < inputs["nominal"].abs().max() < 20e-3          # metres: the 11.4 mm cam
 
 
 def test_command_line_paper_design_runs_end_to_end(tmp_path):
@@ -237,9 +248,10 @@ def test_seeding_with_a_seed_sequence_does_not_change_it():
 
 
 def test_a_learning_that_drives_the_rig_out_of_range_is_recorded_not_raised():
-    """Order 3 on seed 0: the learning trials leave the rig's range; with an online loop
-    configured, the fall-back without it used to re-measure an input that did not exist."""
-    rep = reproduce(seed=0, iterations=1, order=3)
+    """Order 3 without a learning band on seed 0: the learning trials leave the rig's range (with
+    the band they do not); with an online loop configured, the fall-back without it used to
+    re-measure an input that did not exist."""
+    rep = reproduce(seed=0, iterations=1, order=3, band=None)
     it = rep.iterations[0]
     assert it.candidate_input is None and it.candidate is None
     assert "out of its range" in it.failure and not it.accepted

@@ -182,3 +182,105 @@ def test_the_online_loop_is_stable_on_its_model_and_follows_a_slow_drift():
     white_fixed = evaluate_input(White(G, 2), u, reference, cycles=200)
     white_online = evaluate_input(White(G, 2), u, reference, cycles=200, online=online)
     assert white_online.metrics["rms"] > white_fixed.metrics["rms"]
+
+
+# --------------------------------------------------------------------------------------------
+# the learning band: a harmonic basis, the law restricted to it, and its certificate
+
+def test_the_harmonic_basis_is_orthonormal_and_spans_the_harmonics_it_names():
+    F = learning.harmonic_basis(12, 3)
+    assert F.shape == (12, 7)
+    np.testing.assert_allclose(F.T @ F, np.eye(7), atol=1e-12)
+    k = np.arange(12)
+    inside = np.cos(2 * np.pi * 3 * k / 12) + 0.5
+    outside = np.sin(2 * np.pi * 4 * k / 12)
+    np.testing.assert_allclose(F @ (F.T @ inside), inside, atol=1e-12)     # kept whole
+    np.testing.assert_allclose(F.T @ outside, 0.0, atol=1e-12)             # not in the band
+    assert learning.harmonic_basis(12, 0).shape == (12, 1)
+    assert learning.harmonic_basis(11, 5).shape == (11, 11)                # every harmonic
+    for bad, name in (((12, 6), "harmonics"), ((12, -1), "harmonics"), ((12, 2.5), "harmonics"),
+                      ((0, 0), "N"), ((12, True), "harmonics")):
+        with pytest.raises(ValueError, match=f"^{name}: "):
+            learning.harmonic_basis(*bad)
+
+
+def test_a_banded_law_learns_only_within_its_band_and_is_the_restricted_optimum():
+    model = ident.random_periodic_arx(20, 2, 1, delay=1, seed=4)
+    G = learning.lifted_operator(model)
+    F = learning.harmonic_basis(20, 3)
+    law = learning.NormOptimalILC(G, mu=1e-2, step=1.0, basis=F)
+    e = np.random.default_rng(0).standard_normal(20)
+    du = law.update(np.zeros(20), e)
+    np.testing.assert_allclose(F @ (F.T @ du), du, atol=1e-6 * np.max(np.abs(du)))   # in band
+    # the minimiser of ||e - G F a||^2 + mu ||G||^2 ||a||^2, by the normal equations
+    GF = G @ F
+    a = np.linalg.solve(GF.T @ GF + 1e-2 * np.linalg.norm(G, 2) ** 2 * np.eye(7), GF.T @ e)
+    np.testing.assert_allclose(du, F @ a, rtol=0, atol=1e-5 * np.max(np.abs(du)))
+    assert law.basis is F or np.array_equal(law.basis, F)
+    assert law.trial_map().shape == (7, 7)
+    with pytest.raises(ValueError, match="^bounds: not available with a basis"):
+        learning.NormOptimalILC(G, basis=F, bounds=(-1, 1))
+    with pytest.raises(ValueError, match="^basis: its columns must be orthonormal"):
+        learning.NormOptimalILC(G, basis=2 * F)
+    with pytest.raises(ValueError, match=r"^basis: expected a finite \(20, m\) matrix"):
+        learning.NormOptimalILC(G, basis=F[:10])
+    with pytest.raises(ValueError, match="^basis: the contraction factors are for a law"):
+        law.contraction()
+
+
+def test_the_band_makes_the_radius_certify_where_the_full_law_sits_at_one():
+    """A plant that cannot move its highest harmonic: without a band the trial map keeps that
+    direction at 1 for ever; within a band that leaves it out, the radius is below 1."""
+    N = 12
+    F_all = learning.harmonic_basis(N, 5)
+    gains = np.ones(11)
+    gains[-2:] = 0.0                                    # harmonic 5 (cos, sin): no gain at all
+    G = F_all @ np.diag(gains) @ F_all.T + 1e-12 * np.eye(N)
+    full = learning.NormOptimalILC(G, mu=1e-2, step=0.5)
+    assert full.spectral_radius() == pytest.approx(1.0, abs=1e-6)
+    banded = learning.NormOptimalILC(G, mu=1e-2, step=0.5, basis=learning.harmonic_basis(N, 4))
+    assert banded.spectral_radius() == pytest.approx(1 - 0.5 / 1.01, rel=1e-5)
+    online = learning.OnlineLearning(banded.gain, 0.5, forget=1.0, basis=banded.basis)
+    assert online.spectral_radius(G) == pytest.approx(1 - 0.5 / 1.01, rel=1e-5)
+    assert learning.OnlineLearning(banded.gain, 0.5, forget=1.0).spectral_radius(G) == \
+        pytest.approx(1.0, abs=1e-6)                   # unrestricted: the unlearnt directions
+
+
+def test_the_certificate_is_the_trial_map_and_its_noise_by_their_formulas():
+    """G = 2 I (N = 3), mu = 0.01: K = 2 / 4.04 I, each point a <- (1 - s x) a + s K r with
+    x = 4 / 4.04; the noise variance after n steps sigma^2 s^2 K^2 sum_j (1 - s x)^(2j)."""
+    law = learning.NormOptimalILC(2 * np.eye(3), mu=0.01, step=0.5)
+    r = np.array([1.0, -2.0, 0.5])
+    steps = np.full(6, 0.5)
+    c = learning.certificate(law, 2 * np.eye(3), r, steps, noise_rms=0.1)
+    x, K = 4 / 4.04, 2 / 4.04
+    assert c.radius == pytest.approx(1 - 0.5 * x, rel=1e-5)
+    assert c.norm == pytest.approx(1 - 0.5 * x, rel=1e-5)
+    assert c.dimension == 3 and c.certified
+    a, peak = 0.0, 0.0
+    for _ in steps:
+        a = (1 - 0.5 * x) * a + 0.5 * K * 2.0          # the largest point, r = -2 (in size)
+        peak = max(peak, a)
+    assert c.input_peak == pytest.approx(peak, rel=1e-5)
+    var = 0.1 ** 2 * 0.25 * K ** 2 * sum((1 - 0.5 * x) ** (2 * j) for j in range(6))
+    assert c.noise_peak == pytest.approx(3 * np.sqrt(var), rel=1e-5)
+    assert c.input_bound == pytest.approx(c.input_peak + c.noise_peak)
+    # on a plant of the wrong sign the same law diverges, and the certificate says so
+    assert not learning.certificate(law, -2 * np.eye(3), r, steps).certified
+    for kwargs, name in (({"noise_rms": -1.0}, "noise_rms"), ({"steps": []}, "steps"),
+                         ({"steps": [2.5]}, "step"), ({"r_delta": np.zeros(4)}, "r_delta")):
+        args = dict(law=law, G=2 * np.eye(3), r_delta=r, steps=steps) | kwargs
+        with pytest.raises(ValueError, match=f"^{name}: "):
+            learning.certificate(**args)
+
+
+def test_a_design_band_is_a_nonnegative_integer_or_none():
+    from ehlib import designs
+    from dataclasses import replace
+
+    base = designs.design("learning")
+    assert base.band == designs.LEARNING_BAND
+    assert replace(base, band=None).band is None
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match="^band: "):
+            replace(base, band=bad)
