@@ -4,7 +4,7 @@ author: "The ehlib authors"
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [".venv/*", "_build/*", "**.ipynb_checkpoints", "README.md", "tests/*", "benchmarks/*"]
+exclude_patterns: [".venv/*", ".venv-mutation/*", "_build/*", "**.ipynb_checkpoints", "README.md", "tests/*", "benchmarks/*"]
 
 execute:
   # The committed notebooks carry their outputs (`make book` re-executes them; nbval checks

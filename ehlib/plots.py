@@ -15,8 +15,11 @@ MM = 1e3   # metres -> millimetres
 def style():
     """The one-line setup at the top of every chapter: figure style and print options.
 
-    Figures are drawn and saved at 150 dpi; legends use 8 pt type at least.
+    Figures are drawn and saved at 150 dpi; legends use 8 pt type at least. Tables show every
+    cell in full (pandas would cut text longer than 50 characters with "...").
     """
+    import pandas as pd
+
     mpl.rcParams.update({
         "figure.figsize": (7.0, 3.6),
         "figure.dpi": 150,
@@ -31,6 +34,7 @@ def style():
         "lines.linewidth": 1.4,
     })
     np.set_printoptions(precision=4, suppress=True, linewidth=100)
+    pd.set_option("display.max_colwidth", None)
 
 
 def _box(ax, xy, w, h, text, fc="#eef3fb"):
@@ -514,9 +518,11 @@ def learning_result(iteration, axes=None, title=None):
     return axes
 
 
-def learning_curve(iterations, ax=None):
-    """Figure 9 for the learning design: RMS error of each trial on the rig (markers) and what
-    the same updates give on the identified model (lines), one pair per iteration."""
+def learning_curve(iterations, ax=None, window=5):
+    """Figure 9 for the learning design: RMS error of each trial on the rig (markers), its
+    running median over ``window`` neighbouring trials (grey), the trial chosen as the result
+    (the lowest running median, :meth:`ehlib.learning.LearningResult.best_trial`; ringed) and what
+    the same updates give on the identified model (lines), one set per iteration."""
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3.4))
@@ -524,10 +530,17 @@ def learning_curve(iterations, ax=None):
     for k, it in enumerate(iterations):
         if it.learning is None:
             continue
-        t = np.arange(it.learning.n_trials)
-        ax.plot(t, it.learning.trial_rms() * UM, "k" + markers[k % 4], ls="none", ms=4,
-                label=f"rig: iteration {it.index}")
-        ax.plot(t, it.simulated_trial_rms() * UM, "k" + lines[k % 4],
+        t = np.arange(it.learning.n_trials)          # trials counted from 1 on the axis
+        rms = it.learning.trial_rms() * UM
+        half = window // 2
+        smooth = [np.median(rms[max(0, i - half):i + half + 1]) for i in t]
+        best = it.learning.best_trial(window)
+        ax.plot(t + 1, rms, "k" + markers[k % 4], ls="none", ms=4, label=f"rig: iteration {it.index}")
+        ax.plot(t + 1, smooth, color="0.6", lw=1.2,
+                label=f"running median of {window}" if k == 0 else None)
+        ax.plot([best + 1], [smooth[best]], "o", ms=11, mfc="none", mec="tab:red", mew=1.5,
+                label=f"chosen: trial {best + 1} (iteration {it.index})")
+        ax.plot(t + 1, it.simulated_trial_rms() * UM, "k" + lines[k % 4],
                 label=f"model: iteration {it.index}")
     ax.set_xlabel("trial (each input held for a few revolutions)")
     ax.set_ylabel("RMS error ($\\mu$m)")
@@ -622,4 +635,50 @@ def convergence_against_prediction(rc_measured, rc_predicted_rate, ilc_measured,
     axes[1].set_xlabel("trial")
     axes[1].set_ylabel("RMS error")
     axes[1].legend(fontsize=8)
+    return axes
+
+
+def band_tradeoff(summary, chosen=None, spool_limit=1.0, axes=None):
+    """The learning band's trade-off (:func:`ehlib.studies.band_summary`), three panels over the
+    bands compared: the median error after two iterations as a share of the nominal (RMS and
+    maximum); the final input deviation's RMS in each frequency band (stacked, µm) with its peak;
+    and the main spool's peak travel against its stop (``spool_limit``, in rated travel)."""
+    import matplotlib.pyplot as plt
+
+    from .studies import SPECTRUM_BANDS_HZ
+
+    if axes is None:
+        _, axes = plt.subplots(1, 3, figsize=(12, 3.4))
+    labels = list(summary["band"])
+    x = np.arange(len(labels))
+    ax = axes[0]
+    ax.plot(x, summary["rms_ratio"], "o-", label="RMS")
+    ax.plot(x, summary["max_ratio"], "s--", label="maximum")
+    ax.set_ylabel("error after 2 iterations / nominal")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    bottom = np.zeros(len(labels))
+    colours = plt.cm.viridis(np.linspace(0.05, 0.95, len(SPECTRUM_BANDS_HZ)))
+    for (lo, hi), colour in zip(SPECTRUM_BANDS_HZ, colours):
+        ms = summary[f"input_{lo}_{hi}_hz_um"].to_numpy() ** 2
+        ax.bar(x, ms, bottom=bottom, color=colour, label=f"{lo}-{hi} Hz")
+        bottom += ms
+    ax.set_ylabel("input deviation, mean square per band (µm²)")
+    twin = ax.twinx()
+    twin.plot(x, summary["input_peak_um"] / 1e3, "k^-", label="peak")
+    twin.set_ylabel("input peak (mm)")
+    twin.set_ylim(0, None)
+    ax.legend(fontsize=6.5, loc="upper left")
+    ax = axes[2]
+    ax.plot(x, summary["spool_peak"], "o-")
+    ax.axhline(spool_limit, color="r", ls=":", label="spool stop")
+    ax.set_ylabel("main spool peak travel / rated")
+    ax.set_ylim(0.8, 1.05 * spool_limit)
+    ax.legend(fontsize=8)
+    for ax in axes:
+        ax.set_xticks(x, labels, fontsize=8)
+        ax.set_xlabel("harmonics learnt (0..H)")
+        if chosen is not None and chosen in labels:
+            ax.axvspan(labels.index(chosen) - 0.4, labels.index(chosen) + 0.4, color="0.9",
+                       zorder=0)
     return axes

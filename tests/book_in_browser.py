@@ -7,7 +7,8 @@ Checks: no console errors or failed requests, every image loads, equations are t
 paper's Figures 1-9 and Table 1 each appear exactly once, the navigation reaches every chapter;
 in the text a reader sees: no NaN, no raw LaTeX (``$``, ``\\mu``, ``\\\\`` outside MathJax and
 code), every ``{glue}`` resolved, the paper's equations (1)-(16) each tagged exactly once in the
-book, and each chapter numbered as its paper section (file prefix) or not at all.
+book, each chapter numbered as its paper section (file prefix) or not at all, no table cell cut
+short, no glue printout left visible, and every reference to a figure printed as its number.
 A screenshot of the Table 1 page is saved as ``_build/table1.png``.
 """
 import collections
@@ -207,9 +208,25 @@ async () => {
                       : Array.from(mc.querySelectorAll('mjx-mtext'), chars);
     texts.filter(t => /^\\[A-Za-z]/.test(t.trim())).forEach(t => merrors.push(t.trim()));
   }
+  // page hygiene: table cells cut short, glue's printed "name = value" lines left visible (a
+  // code cell's printed output), and cross-references to a figure that print more than its number
+  const cutCells = Array.from(root.querySelectorAll('table td, table th'))
+    .map(c => c.innerText.trim()).filter(t => /(\.\.\.|\u2026)$/.test(t));
+  const gluePrints = Array.from(root.querySelectorAll('.cell_output pre, .output pre'))
+    .flatMap(pre => pre.innerText.split('\n'))
+    .filter(line => /^[a-z][a-z0-9_]* = \S/.test(line.trim()));
+  const figureRefs = Array.from(root.querySelectorAll('a.reference.internal'))
+    .filter(a => {
+      const id = (a.getAttribute('href') || '').split('#')[1];
+      const target = id && document.getElementById(decodeURIComponent(id));
+      return target && (target.tagName === 'FIGURE' || target.closest('figure')
+                        || /^fig-/.test(id));
+    })
+    .map(a => a.innerText.replace(/\s+/g, ' ').trim());
   const h1 = root.querySelector('h1');
   const num = h1 && h1.querySelector('.section-number');
   return {
+    cutCells, gluePrints, figureRefs,
     blocks: Array.from(blocks.values()),
     tags, merrors,
     systemMessages: Array.from(root.querySelectorAll('.system-message'))
@@ -423,3 +440,46 @@ def test_chapter_numbers_are_paper_sections(rendered):
             if m.group(1) != expected:
                 found.append(f"{path}: title says {m.group(0)!r}, file prefix says {expected}")
     assert not found, "chapter numbers differ from the paper's sections:\n" + "\n".join(found)
+
+
+FIGURE_NUMBER = re.compile(r"(Figure|Fig\.)\s*[A-Z]?\d+[a-z]?")
+
+
+def test_pages_are_clean_no_cut_cells_no_glue_printouts_figure_references_by_number(rendered):
+    """What clutters a page: a table cell cut short with "...", the ``name = value`` lines glue
+    prints (glue cells are removed from the page, not only collapsed), and a reference to a figure
+    that prints its caption mid-sentence instead of its number ("Figure 4", "Fig. 3")."""
+    found = [f"{path}: table cell cut short: {text[-60:]!r}"
+             for path, info in rendered.items() for text in info["cutCells"]]
+    found += [f"{path}: glue printout visible: {line.strip()[:60]!r}"
+              for path, info in rendered.items() for line in info["gluePrints"]]
+    found += [f"{path}: figure reference longer than its number: {text[:60]!r}"
+              for path, info in rendered.items() for text in info["figureRefs"]
+              if not FIGURE_NUMBER.fullmatch(text)]
+    assert not found, f"{len(found)} untidy places:\n" + "\n".join(found)
+
+
+_UNTIDY_PAGE = """<html><body><article class="bd-article"><section><h1>Probe</h1>
+<p>See <a class="reference internal" href="#fig-a">Figure 4</a> and
+<a class="reference internal" href="#fig-b">Results for the first iteration in µm: top, ...</a>.</p>
+<figure id="fig-a"><figcaption>a</figcaption></figure>
+<figure id="fig-b"><figcaption>b</figcaption></figure>
+<table><thead><tr><th>name</th></tr></thead><tbody><tr><td>fixed-step RK4 substeps per sa...</td></tr>
+<tr><td>complete</td></tr></tbody></table>
+<div class="cell_output"><pre>pe18_periodic = 0.49
+verdict: accepted</pre></div>
+</section></article></body></html>"""
+
+
+def test_the_hygiene_check_finds_each_kind_of_untidiness(browser):
+    """The check above, on a page made with one of each: it must find all three."""
+    page = browser.new_page()
+    try:
+        page.set_content(_UNTIDY_PAGE)
+        info = page.evaluate(_READ_PAGE)
+    finally:
+        page.close()
+    assert info["cutCells"] == ["fixed-step RK4 substeps per sa..."]
+    assert info["gluePrints"] == ["pe18_periodic = 0.49"]
+    assert [t for t in info["figureRefs"] if not FIGURE_NUMBER.fullmatch(t)] == [
+        "Results for the first iteration in µm: top, ..."]

@@ -80,3 +80,4 @@ def test_the_settings_named_in_the_readme_are_the_codes():
     s = designs.design("paper").scalings
     assert f"scalings {100 * min(s):.0f}-{100 * max(s):.0f}%" in flat
     assert "four named rig variants" in flat and len(params.rig_variants()) == 4
+    assert f"cam harmonics 0-{designs.design('learning').band}" in flat
