@@ -256,3 +256,17 @@ def test_a_learning_that_drives_the_rig_out_of_range_is_recorded_not_raised():
     assert it.candidate_input is None and it.candidate is None
     assert "out of its range" in it.failure and not it.accepted
     assert rep.table1()["verdict"].iloc[1] == "not accepted"
+
+
+def test_the_headline_learning_is_certified_on_the_validation_model_within_its_band(headline):
+    """Restricted to the band the trial map's radius on the validation model is below 1 (it is 1
+    without a band), the subspace has 2 H + 1 dimensions, and the online loop is stable there."""
+    for it in headline.iterations:
+        c = it.certificate
+        assert c.dimension == 2 * it.design.band + 1
+        assert c.certified and c.radius < 1 and it.online_validation_radius < 1
+        assert 0 < c.input_peak < c.input_bound
+        # the input the law learnt lies in the band: nothing above harmonic H
+        du = it.learning.inputs[-1]
+        spectrum = np.abs(np.fft.rfft(du))
+        assert np.max(spectrum[it.design.band + 1:]) < 1e-3 * np.max(spectrum)
