@@ -85,7 +85,8 @@ def _reproduce(args):
     shown = table[["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "accepted",
                    "candidate_max_um", "candidate_rms_um", "order", "scheduling"]]
     print(shown.round(1).to_string(index=False))
-    print(f"wrote {out / 'table1.csv'}, {out / 'inputs.csv'} and {len(figures)} figures in {time.perf_counter() - t0:.1f} s")
+    print(f"wrote {out / 'table1.csv'}, {out / 'inputs.csv'} and {len(figures)} figures in "
+          f"{time.perf_counter() - t0:.1f} s")
     return 0
 
 
