@@ -37,8 +37,9 @@ class LiftedStability:
 
 def _sizes(controller, plant):
     h = controller.q_half
+    own = controller.model                 # its weights reach back by its own model's orders
     n_u = max(controller.N + h, plant.delay + plant.nb)
-    n_y = max(controller.N + h + plant.na - plant.delay, plant.na)
+    n_y = max(controller.N + h + max(plant.na - plant.delay, own.na - own.delay), plant.na)
     return n_u, n_y
 
 

@@ -75,3 +75,23 @@ def test_monodromy_refuses_a_plant_of_another_period():
     other = ident.PeriodicARXModel.from_lti(ident.ARXModel(A=A, B=B, delay=1), N + 1)
     with pytest.raises(ValueError, match="period"):
         lifted.monodromy(ctrl, other)
+
+
+@pytest.mark.parametrize("plant_A, plant_B, delay", [([1.0, -0.5], [0.5], 2), ([1.0], [0.5], 1)])
+def test_the_lifted_check_on_a_plant_of_more_delay_or_lower_order_than_the_model(plant_A, plant_B,
+                                                                               delay):
+    """The controller's weights reach back by its own model's orders, not the plant's: on a plant
+    with more delay or lower order the monodromy matrix used to be too small (an IndexError).
+    Its spectral radius is the loop's decay rate per period, measured by running it."""
+    from ehlib.repetitive import RepetitiveController, model_plant, run_repetitive
+
+    model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
+    controller = RepetitiveController(model, period=12)
+    plant = ident.PeriodicARXModel.from_lti(
+        ident.ARXModel(A=np.array(plant_A), B=np.array(plant_B), delay=delay), 12)
+    rho = max(abs(np.linalg.eigvals(lifted.monodromy(controller, plant))))
+    r = np.sin(2 * np.pi * np.arange(12) / 12) + 0.3 * np.cos(np.pi * np.arange(12) / 2)
+    run = run_repetitive(model_plant(plant, 12 * 30), controller, r, 30)
+    step = np.linalg.norm(np.diff(run.error, axis=0), axis=1)
+    rate = (step[25] / step[15]) ** 0.1              # ten periods, before rounding sets in
+    assert rate == pytest.approx(rho, rel=0.05)
