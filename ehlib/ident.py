@@ -633,9 +633,15 @@ def fit_periodic_arx(u, y, period, na, nb, delay, window=0):
         z_w = np.concatenate([np.roll(z, -s, axis=0) for s in shifts], axis=1)
         q, r = np.linalg.qr(r_w)
         z = np.einsum("jcp,jc->jp", q, z_w)
-    theta = np.linalg.solve(r, z[..., None])[..., 0]
+    try:
+        theta = np.linalg.solve(r, z[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        # a point whose regressors are exactly singular (which rounding decides for data that
+        # barely excite it): the minimum-norm solution, and the warning below says so
+        theta = np.array([np.linalg.lstsq(r_j, z_j, rcond=None)[0] for r_j, z_j in zip(r, z)])
     sv = np.linalg.svd(r, compute_uv=False)           # the singular values of the regressors
-    cond = sv[:, 0] / sv[:, -1]
+    with np.errstate(divide="ignore", invalid="ignore"):      # a singular point: inf, warned
+        cond = sv[:, 0] / sv[:, -1]
     if not np.all(np.isfinite(cond)) or cond.max() > ILL_CONDITIONED:
         warnings.warn(f"fit_periodic_arx: largest per-point condition number {cond.max():.3g}: "
                       f"the data do not excite the model at every point", PoorExcitationWarning,

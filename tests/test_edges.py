@@ -518,3 +518,23 @@ def test_the_feedforward_doubles_its_run_until_the_input_settles_and_says_so():
     if res.cycles_total > 20:
         _, shorter = repetitive.feedforward(model, r, max_cycles=res.cycles_total // 2, tol=1e-6)
         assert not shorter.converged
+
+
+def test_exactly_singular_regressors_give_the_minimum_norm_fit_and_a_warning_not_a_crash():
+    """An input that is zero everywhere leaves the B columns of every point's regressors zero:
+    the fit warns that the data do not excite the model and gives B = 0 (the minimum-norm
+    solution) and the A of the output alone, on every machine (rounding decided, for nearly
+    singular data, whether a raw LinAlgError came out instead)."""
+    rng = np.random.default_rng(7)
+    y = np.zeros(200)
+    e = rng.standard_normal(200)
+    for k in range(1, 200):
+        y[k] = 0.5 * y[k - 1] + e[k]
+    with pytest.warns(ident.PoorExcitationWarning, match="^fit_periodic_arx: "):
+        m = ident.fit_periodic_arx(np.zeros(200), y, 10, 1, 0, 1)
+    assert np.all(np.isfinite(m.A)) and np.all(m.B == 0.0)
+    for j in range(10):                         # each point's own regression of y on -y(k-1)
+        rows = np.arange(j, 200, 10)
+        rows = rows[rows >= 1]                  # lag 1: the first sample has no history
+        a = -np.dot(y[rows - 1], y[rows]) / np.dot(y[rows - 1], y[rows - 1])
+        assert m.A[j, 1] == pytest.approx(a, rel=1e-9)
