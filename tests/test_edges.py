@@ -531,6 +531,7 @@ def test_exactly_singular_regressors_give_the_minimum_norm_fit_and_a_warning_not
     for k in range(1, 200):
         y[k] = 0.5 * y[k - 1] + e[k]
     with pytest.warns(ident.PoorExcitationWarning, match="^fit_periodic_arx: "):
+        warnings.simplefilter("error", RuntimeWarning)     # and no division warning of numpy's
         m = ident.fit_periodic_arx(np.zeros(200), y, 10, 1, 0, 1)
     assert np.all(np.isfinite(m.A)) and np.all(m.B == 0.0)
     for j in range(10):                         # each point's own regression of y on -y(k-1)
