@@ -555,12 +555,16 @@ class LearningResult:
         the best rather than the last input guards against a learning that wanders off late (the
         model's direction wrong far from where it was identified). Its input is
         ``inputs[best_trial()]``."""
+        return int(np.argmin(self.running_median(window)))
+
+    def running_median(self, window=5):
+        """Each trial's RMS error on the plant as the median over ``window`` neighbouring trials
+        (fewer at the ends): what :meth:`best_trial` chooses by."""
         if int(window) != window or window < 1:
             raise ValueError(f"window: must be a positive integer, got {window}")
         rms = self.trial_rms()
         half = int(window) // 2
-        smooth = np.array([np.median(rms[max(0, t - half):t + half + 1]) for t in range(rms.size)])
-        return int(np.argmin(smooth))
+        return np.array([np.median(rms[max(0, t - half):t + half + 1]) for t in range(rms.size)])
 
 
 def step_schedule(first, last, trials):

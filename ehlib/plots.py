@@ -532,8 +532,7 @@ def learning_curve(iterations, ax=None, window=5):
             continue
         t = np.arange(it.learning.n_trials)          # trials counted from 1 on the axis
         rms = it.learning.trial_rms() * UM
-        half = window // 2
-        smooth = [np.median(rms[max(0, i - half):i + half + 1]) for i in t]
+        smooth = it.learning.running_median(window) * UM
         best = it.learning.best_trial(window)
         ax.plot(t + 1, rms, "k" + markers[k % 4], ls="none", ms=4, label=f"rig: iteration {it.index}")
         ax.plot(t + 1, smooth, color="0.6", lw=1.2,
