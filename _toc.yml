@@ -15,9 +15,9 @@ parts:
       - file: notebooks/08-conclusions-and-beyond
   - caption: Beyond the paper
     chapters:
-      - file: notebooks/11-learning-from-the-measured-error
-      - file: notebooks/09-rig-variants
-      - file: notebooks/10-your-own-periodic-system
+      - file: notebooks/09-learning-from-the-measured-error
+      - file: notebooks/10-rig-variants
+      - file: notebooks/11-your-own-periodic-system
   - caption: Reference
     chapters:
       - file: book/claims

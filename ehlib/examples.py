@@ -11,7 +11,7 @@ order-2 model with delay 1, normalised to unit DC gain at every point. It is kno
 what identification recovers and what the lifted checks predict can be measured against it.
 :class:`ExampleMachine` runs it as an engineer meets a machine, cycle after cycle with a nominal
 command, a repeating load and noise, sample by sample; :func:`raw_log` logs it (the raw logs of
-chapter 10, ``scripts/example_machine_logs.py``). Only the library core is used (no rig).
+chapter 11, ``scripts/example_machine_logs.py``). Only the library core is used (no rig).
 """
 from __future__ import annotations
 
@@ -57,7 +57,7 @@ def resonance_arx(omega_n, zeta, dt):
 
 #: The relative stiffness variation along the cycle of the example's machine.
 DEPTH = 0.5
-#: The bound chapter 10 states for the identified coefficients: within this many standard errors.
+#: The bound chapter 11 states for the identified coefficients: within this many standard errors.
 BOUND_SE = 4.0
 
 
@@ -203,7 +203,7 @@ def convergence(true, fitted, reference, rc_cycles=12, trials=30, mu=1e-2, step=
 
 # --- The machine run as an engineer meets it: raw logs, a nominal command, a repeating load ---
 
-#: The machine of chapter 10's walk: points a cycle, sample time (s), the reference's lift (m),
+#: The machine of chapter 11's walk: points a cycle, sample time (s), the reference's lift (m),
 #: the excitation's amplitude (m, uniform white), the repeating load's size (m of equation
 #: error), the equation noise (m, standard deviation), the periods of each raw log and the
 #: periods the machine runs before a log starts.
@@ -234,7 +234,7 @@ class ExampleMachine:
     the repeating load of :func:`repeating_load` and white equation noise ``e`` of standard
     deviation ``MACHINE["noise"]`` (seeded). :meth:`measure` gives the output of the present
     sample, :meth:`apply` applies its command and moves to the next; the deviations about any
-    nominal follow the true model exactly (the machine is linear), which is what chapter 10
+    nominal follow the true model exactly (the machine is linear), which is what chapter 11
     measures the commands against."""
 
     def __init__(self, seed=0, true=None, noise=None):

@@ -27,7 +27,7 @@ fit in 32 bits and the scale reproduces each value to the last bit. Three format
   call.
 
 :func:`compile_c` compiles the exported C into a shared library and runs it through ``ctypes``
-(the tests and chapter 10 use it to run the C against the Python runtime).
+(the tests and chapter 11 use it to run the C against the Python runtime).
 """
 from __future__ import annotations
 

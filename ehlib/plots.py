@@ -920,7 +920,7 @@ def convergence_against_prediction(rc_measured, rc_predicted_rate, ilc_measured,
 
 
 def closed_loop_errors(runs, ax=None):
-    """Chapter 10: the RMS error of each period of each run of the machine (µm, log scale);
+    """Chapter 11: the RMS error of each period of each run of the machine (µm, log scale);
     ``runs`` maps a label to the per-period RMS errors (m)."""
     if ax is None:
         _, ax = _figure(height=3.4)
@@ -936,7 +936,7 @@ def closed_loop_errors(runs, ax=None):
 
 
 def learning_trials(trial_rms, levels=None, ax=None):
-    """Chapter 10: the RMS error of each learning trial (µm, markers), with reference levels
+    """Chapter 11: the RMS error of each learning trial (µm, markers), with reference levels
     (``levels``: label -> value in m, dashed lines)."""
     if ax is None:
         _, ax = _figure(height=3.4)

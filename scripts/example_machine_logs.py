@@ -1,4 +1,4 @@
-"""The raw logs of chapter 10's walk: data/example_machine_run1.csv, _run2.csv and _lift.csv.
+"""The raw logs of chapter 11's walk: data/example_machine_run1.csv, _run2.csv and _lift.csv.
 
 The machine of :class:`ehlib.examples.ExampleMachine` (a resonance whose stiffness varies along
 the cycle, with a repeating load and equation noise) run with its nominal command plus white

@@ -304,8 +304,8 @@ NAN = re.compile(r"(?<![\w.])(?:nan|<NA>)(?![\w])", re.IGNORECASE)
 
 
 API = "book/api/"          # the API reference: docstrings, where "NaN" is vocabulary, not a result
-#: sections that show a NaN on purpose: chapter 10's bad logs (a log with a NaN, and its error)
-NAN_ON_PURPOSE = {("notebooks/10-your-own-periodic-system.html",
+#: sections that show a NaN on purpose: chapter 11's bad logs (a log with a NaN, and its error)
+NAN_ON_PURPOSE = {("notebooks/11-your-own-periodic-system.html",
                    "A bad log is an error that says what is wrong")}
 
 

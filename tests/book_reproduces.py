@@ -22,7 +22,7 @@ STEMS = list(PATHS)
 #: Real changes the comparison must catch: a chapter run with one setting changed.
 _DESIGN = ("import dataclasses as _dc\nfrom ehlib import designs as _designs\n"
            "_designs.DESIGNS['learning'] = _dc.replace(_designs.DESIGNS['learning'], {})\n")
-HEADLINE, FIRST = PATHS["11-learning-from-the-measured-error"], PATHS["06-first-iteration"]
+HEADLINE, FIRST = PATHS["09-learning-from-the-measured-error"], PATHS["06-first-iteration"]
 CHANGES = {
     "learning step 0.5 -> 0.4": (HEADLINE, _DESIGN.format("steps=((0.4, 0.1), (0.3, 0.05))")),
     "model order 2 -> 3": (HEADLINE, _DESIGN.format("order=3")),

@@ -153,7 +153,7 @@ def test_the_chapters_raw_logs_are_what_their_script_writes():
 
 
 def test_the_command_line_gives_the_chapters_model(tmp_path, capsys):
-    """Chapter 10 runs nominal and fit --order auto --delay auto on its first raw log; the same
+    """Chapter 11 runs nominal and fit --order auto --delay auto on its first raw log; the same
     commands here give the model whose structure and coefficient error the chapter glues."""
     from ehlib import examples
     from ehlib.params import DATA_DIR
@@ -167,7 +167,7 @@ def test_the_command_line_gives_the_chapters_model(tmp_path, capsys):
                          tmp_path / "model.json")
     assert status == 0, err
     model = ident.load_model(tmp_path / "model.json")
-    chapter = glued_values("10-your-own-periodic-system")
+    chapter = glued_values("11-your-own-periodic-system")
     assert (model.na, model.delay) == (chapter["ex_order"], chapter["ex_delay"])
     true = examples.varying_stiffness_model(N)
     error = examples.coefficient_error(model, examples.with_orders(true, model.na, model.nb))
