@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
-NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb)) book/reproduction-notes.ipynb
+NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb)) book/claims.ipynb book/reproduction-notes.ipynb
 # executed notebooks: one kernel at a time, a generous per-cell limit
 NBEXEC := $(BIN)/jupyter nbconvert --to notebook --execute --inplace \
           --ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3 \

@@ -373,6 +373,68 @@ def lookup(table, claim, design, rig="as-built"):
     return hit.iloc[0]
 
 
+#: What the book's summaries (the introduction, chapter 8, the README) say of a claim, by its
+#: verdict: name -> (claim, design, said if it holds, if it does not, if undecided)
+#: (:func:`ehlib.words.claim_said`; :func:`said` makes the clauses).
+SAID = {
+    "growth": ("error-grows-with-amplitude", "baseline",
+               "the time-invariant design's error grows faster than the profile",
+               "the time-invariant design's error does not grow faster than the profile",
+               "the time-invariant design's error grows no measurably faster than the profile"),
+    "pred": ("periodic-model-predicts-better", "paper-selected",
+             "the periodic model predicts the rig better than a time-invariant one on data neither "
+             "was fitted to",
+             "the periodic model does not predict the rig better than a time-invariant one on data "
+             "neither was fitted to",
+             "the periodic model predicts the rig no measurably better than a time-invariant one "
+             "on data neither was fitted to"),
+    "new": ("new-model-predicts-better", "paper-selected",
+            "a model identified about the improved trajectory predicts better than the previous one",
+            "a model identified about the improved trajectory does not predict better than the "
+            "previous one",
+            "a model identified about the improved trajectory predicts no measurably better than "
+            "the previous one"),
+    "it1": ("iteration-1-improves", "paper-selected", "the first iteration improves the tracking",
+            "the first iteration does not improve the tracking",
+            "the first iteration changes the tracking by less than the spread over seeds"),
+    "it2": ("iteration-2-improves", "paper-selected", "the second improves it further",
+            "the second does not improve it further",
+            "the second changes it by less than the spread over seeds"),
+    "lti": ("scheduling-beats-time-invariant", "paper-selected",
+            "the scheduled periodic model tracks better than a time-invariant one",
+            "the scheduled periodic model does not track better than a time-invariant one",
+            "the scheduled periodic model tracks no measurably better than a time-invariant one"),
+    "avg": ("scheduling-beats-averaged", "paper-selected",
+            "better than the periodic model averaged over the period",
+            "no better than the periodic model averaged over the period",
+            "no measurably better than the periodic model averaged over the period"),
+    "fix_own": ("lifted-stable", "paper", "it is stable on its own model",
+                "it is unstable on its own model",
+                "its radius on its own model is too close to 1 to tell"),
+    "fix_val": ("stable-on-validation-model", "paper",
+                "it is stable on a model identified from an independent run",
+                "it is unstable on a model identified from an independent run",
+                "its radius on a model identified from an independent run is too close to 1 to tell"),
+    "fix_two": ("two-iterations-improve", "paper",
+                "its two iterations improve on the baseline",
+                "its two iterations do not improve on the baseline",
+                "its two iterations change the baseline's error by less than the spread over seeds"),
+}
+
+
+def said(table, name, mark="*"):
+    """The clause :data:`SAID` ``name`` as the ledger ``table``'s verdict says it, the verdict
+    in brackets after it, wrapped in ``mark`` (:func:`ehlib.words.claim_said`)."""
+    from .words import claim_said
+
+    if name not in SAID:
+        raise ValueError(f"name: expected one of {', '.join(SAID)}, got {name!r}")
+    claim, design, holds, fails, undecided = SAID[name]
+    r = lookup(table, claim, design)
+    return claim_said(r.verdict, holds, fails, undecided, k=int(r.holds), n=int(r.seeds),
+                      mark=mark)
+
+
 #: Significant digits of the stored numbers: more than the page shows, fewer than the last
 #: digits a machine's rounding would touch.
 DIGITS = 6

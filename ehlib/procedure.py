@@ -218,6 +218,21 @@ def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=T
                         settings=settings)
 
 
+def verdict_said(verdict, accepted):
+    """An iteration's verdict as Table 1 says it: "accepted", "not accepted", or, within the
+    noise of its threshold, which way it fell with that said: "not accepted, within the noise".
+
+    >>> verdict_said("within the noise", False), verdict_said("accepted", True)
+    ('not accepted, within the noise', 'accepted')
+    """
+    if verdict not in ("accepted", "not accepted", "within the noise"):
+        raise ValueError(f"verdict: expected accepted, not accepted or within the noise, got "
+                         f"{verdict!r}")
+    if verdict != "within the noise":
+        return verdict
+    return f"{'accepted' if str(accepted) == 'True' else 'not accepted'}, within the noise"
+
+
 def table1_side_by_side(reproductions):
     """Table 1 of several labelled reproductions beside the paper's, as text (µm, "max / RMS").
 
@@ -247,7 +262,8 @@ def table1_side_by_side(reproductions):
             r = t.loc[stage]
             text = pair(r.max_error_um, r.rms_error_um)
             if stage != "nominal":
-                text += f" (result {pair(r.candidate_max_um, r.candidate_rms_um)}, {r.verdict})"
+                text += (f" (result {pair(r.candidate_max_um, r.candidate_rms_um)}, "
+                         f"{verdict_said(r.verdict, r.accepted)})")
             row[label] = text
             if k == len(tables) - 1:
                 row[f"{label}: non-repeatable RMS"] = f"{r.nonrepeatable_rms_um:.0f}"

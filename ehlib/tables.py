@@ -149,6 +149,21 @@ def structure_table(iteration):
                                       "prediction, validation run (µm)": 2}), constant
 
 
+def decimals_apart(values, threshold, fewest=2, most=6):
+    """The fewest decimals (from ``fewest`` to ``most``) at which none of ``values`` that differs
+    from ``threshold`` is shown as the threshold: a spectral radius of 0.99994 against 1 is
+    shown as 0.99994, not as 1.00.
+
+    >>> decimals_apart((0.97, 0.95), 1.0), decimals_apart((0.99994, 0.9999), 1.0)
+    (2, 4)
+    """
+    for d in range(fewest, most + 1):
+        if all(not np.isfinite(v) or v == threshold or round(v, d) != round(threshold, d)
+               for v in map(float, values)):
+            return d
+    return most
+
+
 def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels=None):
     """Rows of the claims ledger (:func:`ehlib.ledger.read`) as a reader meets them: the claim,
     the design (``labels`` maps a design to its name in the chapter), the seeds on which the
@@ -164,14 +179,19 @@ def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels
         t = t[t.rig.isin(list(rigs))]
     if t.empty:
         raise ValueError("claims: no ledger row for these claims, designs and rigs")
+    from .ledger import CLAIMS
+
     labels = labels or {}
+    d = [decimals_apart((m, a, b), CLAIMS[c].threshold)
+         for c, m, a, b in zip(t.claim, t["median"], t.ci_low, t.ci_high)]
     out = pd.DataFrame({
         "claim": t.claim,
         "design": [labels.get(d, d) for d in t.design],
         **({"rig": t.rig} if rigs is None or len(rigs) > 1 else {}),
         "holds on": [f"{h}/{n}" for h, n in zip(t.holds, t.seeds)],
-        "median": [_text(v, 2) for v in t["median"]],
-        "95% interval": [f"{_text(a, 2)} to {_text(b, 2)}" for a, b in zip(t.ci_low, t.ci_high)],
+        "median": [_text(v, k) for v, k in zip(t["median"], d)],
+        "95% interval": [f"{_text(a, k)} to {_text(b, k)}"
+                         for a, b, k in zip(t.ci_low, t.ci_high, d)],
         "paper": [_text(v, 2) for v in t.paper],
         "verdict": t.verdict})
     out.index = range(1, len(out) + 1)

@@ -151,3 +151,37 @@ def tally(verdicts, noun="claims"):
     parts = [f"*{first}* for {count(k, len(verdicts), noun)}"]
     parts += [f"*{v}* for {n}" for v, n in ranked[1:]]
     return ", ".join(parts)
+
+
+def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*"):
+    """What a sentence says of a claim, chosen by its ledger verdict, with the verdict after it.
+
+    ``holds`` is the clause when the claim holds (also said, with the count of ``k`` of ``n``
+    seeds, when it holds in part), ``fails`` when it does not hold and ``undecided`` when the
+    interval over seeds reaches across the threshold. The prose then never asserts what its
+    verdict in brackets denies. ``mark`` wraps the verdict (Markdown's italics by default; ""
+    for glued text, which is shown as it is).
+
+    >>> from ehlib.words import claim_said
+
+    >>> claim_said("holds in part", "its second iteration improves it further",
+    ...            "its second iteration does not improve it", "its second iteration changes it "
+    ...            "by less than the spread over seeds", k=14, n=20)
+    'its second iteration improves it further on 14 of the 20 seeds (*holds in part*)'
+    >>> claim_said("undecided", "it tracks better", "it does not track better",
+    ...            "it tracks no measurably better")
+    'it tracks no measurably better (*undecided*)'
+    """
+    verdict_words(verdict)                     # a known verdict, or an error naming it
+    for name, text in (("holds", holds), ("fails", fails), ("undecided", undecided)):
+        if not isinstance(text, str) or not text.strip():
+            raise ValueError(f"{name}: expected the clause the prose says, a non-empty str")
+    if verdict == "holds":
+        return f"{holds} ({mark}holds{mark})"
+    if verdict == "holds in part":
+        if k is None or n is None:
+            raise ValueError("k, n: a claim that holds in part is said with its count of seeds")
+        return f"{holds} on {count(k, n)} ({mark}holds in part{mark})"
+    if verdict == "does not hold":
+        return f"{fails} ({mark}does not hold{mark})"
+    return f"{undecided} ({mark}undecided{mark})"

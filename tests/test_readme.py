@@ -7,7 +7,7 @@ README shows them, so that a README number or verdict is tied to the code.
 """
 import pathlib
 
-from ehlib import cam, designs, ledger, paper, params, tables, words as _words
+from ehlib import cam, designs, ledger, paper, params, tables
 from tests.claims import glued_values
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -73,27 +73,19 @@ def test_the_summary_in_words_is_the_books():
     assert f"its median error is {CH8['con_learn_pct']:.0f}% of the baseline's" in FLAT
     assert f"is {CH8['con_two_pct']:.0f}% of the baseline's (the paper: " in FLAT
     assert f"over {CH8['n_seeds']:.0f} seeds" in FLAT
-    claims = ledger.load()
-    v = ledger.lookup(claims, "iteration-2-improves", "paper-selected").verdict
-    assert f"the second iteration improves it further (*{v}*)" in FLAT
 
 
 def test_every_verdict_in_the_readmes_words_is_the_ledgers():
-    """The sentences name each verdict in italics right after the claim's words; each is the
-    ledger's row of that claim and design."""
+    """The sentences say of each claim what its verdict says (the clause of
+    :data:`ehlib.ledger.SAID` the ledger's verdict chooses), the verdict in italics after it: a
+    regenerated ledger whose verdict changes fails here until the sentence is rewritten."""
     claims = ledger.load()
-    said = {("periodic-model-predicts-better", "paper-selected"): "model predicts better",
-            ("new-model-predicts-better", "paper-selected"): "about the improved trajectory",
-            ("iteration-1-improves", "paper-selected"): "the first iteration improves the tracking",
-            ("scheduling-beats-time-invariant", "paper-selected"): "than a time-invariant one",
-            ("scheduling-beats-averaged", "paper-selected"): "averaged over the period",
-            ("stable-on-validation-model", "paper"): "identified from an independent run",
-            ("two-iterations-improve", "paper"): "on the baseline after two iterations"}
-    for (claim, design), words in said.items():
-        r = ledger.lookup(claims, claim, design)
-        assert f"{words} (*{r.verdict}*" in FLAT, (claim, design, r.verdict)
-    r = ledger.lookup(claims, "iteration-1-improves", "paper-selected")
-    assert f"on {_words.count(int(r.holds), int(r.seeds))})" in FLAT
+    for name in ledger.SAID:
+        clause = ledger.said(claims, name)
+        assert clause in FLAT, f"the README should say: {clause}"
+    for word in ("reproduce ", "reproduces", "reproduce:"):
+        paragraph = FLAT[FLAT.index("In words, each claim"):FLAT.index("Table 1 on the simulated")]
+        assert word not in paragraph, f"a typed judgement ({word.strip()!r}) in the summary"
 
 
 def test_the_settings_named_in_the_readme_are_the_codes():
