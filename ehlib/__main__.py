@@ -251,8 +251,8 @@ def _learn(args):
 
     done = commands.learn(args.model, args.log, args.reference, args.out, band=args.band,
                           bounds=args.bounds, mu=args.mu, step=args.step, margin=args.margin)
-    print(f"trial {args.log}: {done.periods} periods, RMS error {done.trial_rms:.4g} (averaged "
-          f"over the periods after the first)")
+    print(f"trial {args.log}: {done.periods} periods, RMS error {done.trial_rms:.4g} (the RMS "
+          f"of the error averaged over the periods after the first)")
     print("  " + done.radius.text())
     print(f"next input: the model predicts an RMS error of {done.predicted_rms:.4g}: wrote "
           f"{done.path}")
@@ -426,7 +426,7 @@ def main(argv=None):
     rigs = sub.add_parser("rigs", help="list the rig variants and their parameter overrides")
     rigs.set_defaults(func=_rigs)
     _add_study(sub)
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_joined_bounds(sys.argv[1:] if argv is None else list(argv)))
     if args.command not in MACHINE + ("study",):
         return args.func(args)
     import warnings
@@ -502,6 +502,21 @@ def _units(text):
     if len(parts) != 2 or not all(parts):
         raise argparse.ArgumentTypeError(f"expected IN,OUT (e.g. V,m), got {text!r}")
     return tuple(parts)
+
+
+def _joined_bounds(argv):
+    """``--bounds LO,HI`` as ``--bounds=LO,HI``: argparse takes a value that starts with "-"
+    and is not a plain number ("-1,2") for an option, so negative bounds would need the "="."""
+    out, k = [], 0
+    while k < len(argv):
+        if argv[k] == "--bounds" and k + 1 < len(argv) and argv[k + 1].startswith("-") \
+                and "," in argv[k + 1]:
+            out.append(f"--bounds={argv[k + 1]}")
+            k += 2
+            continue
+        out.append(argv[k])
+        k += 1
+    return out
 
 
 def _bounds(text):

@@ -35,25 +35,55 @@ FIRST_TRIALS = 20
 HELD = 1e-6
 
 
-def _nominal(spec, period, u=None, y=None, model_path=None):
+def _periodic_mean(u, y, period, log):
+    """:func:`ehlib.nominal.periodic_mean` of a log, its errors naming the file ``log``."""
+    from .nominal import periodic_mean
+
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            return periodic_mean(u, y, period)
+    except FloatingPointError:
+        raise ValueError(f"{log}: values too large to average (their squares overflow): a "
+                         f"log in other units?") from None
+    except ValueError as exc:
+        raise ValueError(f"{log}: {exc}") from None
+
+
+def _nominal(spec, period, u=None, y=None, model_path=None, log=None):
     """``(Nominal, what it is)`` for a nominal named as the module docstring says."""
     from . import model_io
-    from .nominal import Nominal, periodic_mean, read_nominal
+    from .nominal import Nominal, read_nominal
 
     if spec == "none":
         return Nominal.zero(period), "none (the log is deviations)"
     if spec == "mean":
         if u is None:
             raise ValueError("nominal: 'mean' needs a log to take the periodic mean of")
-        n = periodic_mean(u, y, period)
+        n = _periodic_mean(u, y, period, log)
         return n, f"the periodic mean of the log over its {n.periods} periods"
     if spec == "model":
+        if model_path is None:
+            raise ValueError("nominal: 'model' names the nominal a model file keeps, and there "
+                             "is no model file here: use mean, none or a nominal file")
         kept = model_io.load_nominal(model_path)
         if kept is None:
             return Nominal.zero(period), "none (the model file keeps none)"
         return kept, f"the model file's ({pathlib.Path(model_path).name})"
     path = pathlib.Path(spec)
     return read_nominal(path, period), f"{path.name}"
+
+
+def _period_of(model, period, model_path):
+    """The period of ``model``: its own for a periodic model (a ``period`` given that differs
+    is an error, not ignored), ``period`` for a time-invariant one."""
+    from .ident import PeriodicARXModel
+
+    if not isinstance(model, PeriodicARXModel):
+        return integer("period", period, low=1)
+    if period is not None and integer("period", period, low=1) != model.period:
+        raise ValueError(f"period: {period} given, but {model_path} is a periodic model of "
+                         f"{model.period} points; leave --period out")
+    return model.period
 
 
 def nominal(csv, period, out):
@@ -79,10 +109,10 @@ def nominal(csv, period, out):
         A bad log (naming the file and line) or a log of fewer than two periods.
     """
     from .logs import read_log
-    from .nominal import periodic_mean, write_nominal
+    from .nominal import write_nominal
 
     u, y = read_log(csv, period, excited=False)
-    n = periodic_mean(u, y, period)
+    n = _periodic_mean(u, y, period, csv)
     write_nominal(n, out)
     return n
 
@@ -218,9 +248,9 @@ def validate(model_path, csv, nominal="model", period=None):
     from .model_io import load_model
 
     model = load_model(model_path)
-    N = model.period if isinstance(model, PeriodicARXModel) else integer("period", period, low=1)
+    N = _period_of(model, period, model_path)
     u, y = logs.read_log(csv, N)
-    n, source = _nominal(nominal, N, u, y, model_path)
+    n, source = _nominal(nominal, N, u, y, model_path, log=csv)
     du, dy = n.deviations(u, y)
     return validation.validate(model, du, dy, period=N), source
 
@@ -258,7 +288,17 @@ def check(model_path, plants=(), band=None, margin=MARGIN, q_order=4, mu=1e-2, s
     from .model_io import load_model
 
     model = load_model(model_path)
-    others = {pathlib.Path(p).name: load_model(p) for p in plants}
+    period = _period_of(model, period, model_path)
+    if band is not None:
+        _band_basis(period, band)                # a band the period has, or an error naming it
+    others = {}
+    for p in plants:
+        other = load_model(p)
+        n = getattr(other, "period", None)
+        if n is not None and n != period:
+            raise ValueError(f"{p}: a periodic model of {n} points, but {model_path} has "
+                             f"{period}")
+        others[pathlib.Path(p).name] = other
     result = logs.check_model(model, period=period, mu=mu, step=step, plants=others, band=band,
                               margin=margin, q_order=q_order,
                               name=pathlib.Path(model_path).name)
@@ -279,6 +319,35 @@ class Designed:
     path: object
     nominal_source: str
     details: dict = field(default_factory=dict)
+
+
+#: A reference whose range is more than this many times the output's it is compared with is
+#: warned about: most likely in other units than the output's.
+IMPLAUSIBLE = 10.0
+
+
+def _plausible_reference(r, y, reference, what):
+    """Warn when the reference ``r`` spans more than :data:`IMPLAUSIBLE` times the range of
+    ``y`` (``what`` it is): a reference in other units than the output's."""
+    import warnings
+
+    span, seen = float(np.ptp(r)), float(np.ptp(y))
+    if seen > 0 and span > IMPLAUSIBLE * seen:
+        warnings.warn(f"{reference}: the reference spans {span:.3g}, {span / seen:.0f} times "
+                      f"{what} ({seen:.3g}): in the output's units?", stacklevel=3)
+
+
+def _band_basis(N, band):
+    """The harmonic basis of the band 0 .. ``band`` of a period of ``N``, its error naming the
+    band."""
+    from .learning import harmonic_basis
+
+    top = (N - 1) // 2
+    band = integer("band", band, low=0)
+    if band > top:
+        raise ValueError(f"band: harmonics 0..{band} asked, but a period of {N} points has "
+                         f"harmonics 0..{top} only")
+    return harmonic_basis(N, band)
 
 
 def design(model_path, reference, out, nominal="model", q_order=4, plant=None, margin=MARGIN,
@@ -335,6 +404,9 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
 
     if law not in ("repetitive", "learning"):
         raise ValueError(f"law: expected 'repetitive' or 'learning', got {law!r}")
+    if law == "repetitive" and band is not None:
+        raise ValueError("band: the repetitive law has no band (it is the learning law's, "
+                         "--law learning)")
     model = load_model(model_path)
     if not isinstance(model, PeriodicARXModel):
         raise ValueError(f"{model_path}: a time-invariant model: fit the periodic model (the "
@@ -352,6 +424,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     r = stored(logs.read_reference(reference, N))
     n, source = _nominal(nominal, N, model_path=model_path)
     u_nom, y_nom = stored(n.input), stored(n.output)
+    _plausible_reference(r, y_nom, reference, "the nominal output")
     r_delta = r - y_nom
     names = (pathlib.Path(model_path).name, None if plant is None else pathlib.Path(plant).name)
     common = dict(nominal_input=u_nom, nominal_output=y_nom, reference=r, dt=model.dt,
@@ -380,8 +453,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
             raise ValueError("band: the learning law needs its band (--band H): without one its "
                              "convergence cannot be checked")
         G = learning.lifted_operator(model)
-        law_ = learning.NormOptimalILC(G, mu=mu, step=step,
-                                       basis=learning.harmonic_basis(N, band))
+        law_ = learning.NormOptimalILC(G, mu=mu, step=step, basis=_band_basis(N, band))
         u = np.zeros(N)
         for _ in range(FIRST_TRIALS):
             u = law_.update(u, r_delta - G @ u)
@@ -505,9 +577,10 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
         raise ValueError("bounds: not with a band (the bounded update is not restricted to the "
                          "band)")
     Y = y.reshape(periods, N)
+    _plausible_reference(r, y, reference, f"the output of {log}")
     e = r - (Y[1:].mean(axis=0) if periods > 1 else Y[0])
     G = learning.lifted_operator(model)
-    basis = None if band is None else learning.harmonic_basis(N, band)
+    basis = None if band is None else _band_basis(N, band)
     law = learning.NormOptimalILC(G, mu=mu, step=step, basis=basis, bounds=bounds)
     radius = stability.learning_radius(law, None, pathlib.Path(model_path).name, margin)
     if radius.verdict == "unstable":

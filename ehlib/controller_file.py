@@ -16,15 +16,21 @@ The file is a JSON object::
      "period": N, "dt": s or null, "units": [input, output] or null,
      "q_order": q, "L": d + nb, "tables": {"nominal_input": [N], "nominal_output": [N],
      "reference": [N], "feedforward": [N], "weights": [[...] N rows] (repetitive)},
-     "radii": [...the checks it passed...], "margin": m, "settings": {...}, "source": {...}}
+     "radii": [...the checks it passed...], "margin": m, "settings": {...}, "source": {...},
+     "checksum": "sha256:..."}
 
 Every table is held as a real-time target holds it (:func:`ehlib.target.stored`: fixed point
 with :data:`ehlib.target.TABLE_BITS` fractional bits below its full scale), which is what makes
 the integer tables of :mod:`ehlib.export` exact; a file whose tables are not on their grid (edited
 by hand) is refused, as is every field of the wrong type or range, naming the file and the field.
+The ``checksum`` (SHA-256 of the rest of the file, :func:`checksum`) is checked last: a file
+whose fields are each well formed but edited after the design (its ``L`` against its weights,
+its recorded radii) is refused too, since no field alone can show that it no longer is the
+design that was checked.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import pathlib
@@ -150,16 +156,30 @@ def _floats(values):
     return [float(v) for v in arr] if arr.ndim == 1 else [_floats(row) for row in arr]
 
 
+def checksum(data):
+    """``"sha256:<hex>"`` of a controller file's content ``data`` (a dict) without its
+    ``checksum`` field: the SHA-256 of its JSON with sorted keys (floats as JSON writes them,
+    which reads back to the same numbers)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"data: expected a dict, got {type(data).__name__}")
+    body = {k: v for k, v in data.items() if k != "checksum"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return "sha256:" + hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def controller_to_dict(ctrl):
-    """The file's content for ``ctrl`` (a :class:`StoredController`) as a dict."""
+    """The file's content for ``ctrl`` (a :class:`StoredController`) as a dict, with its
+    :func:`checksum`."""
     if not isinstance(ctrl, StoredController):
         raise ValueError(f"ctrl: expected a StoredController, got {type(ctrl).__name__}")
     tables = {name: _floats(getattr(ctrl, name)) for name in TABLES}
     tables["weights"] = _floats(ctrl.W)
-    return {"format": FORMAT, "version": VERSION, "law": ctrl.law, "period": ctrl.period,
+    data = {"format": FORMAT, "version": VERSION, "law": ctrl.law, "period": ctrl.period,
             "dt": ctrl.dt, "units": None if ctrl.units is None else list(ctrl.units),
             "q_order": ctrl.q_order, "L": ctrl.L, "tables": tables, "radii": list(ctrl.radii),
             "margin": ctrl.margin, "settings": dict(ctrl.settings), "source": dict(ctrl.source)}
+    data["checksum"] = checksum(data)
+    return data
 
 
 def save_controller(ctrl, path):
@@ -228,7 +248,8 @@ def load_controller_file(path):
     ControllerFileError
         (a ``ValueError``) naming the file and the field: a missing file, not JSON, not a
         controller, a newer version, a field of the wrong type, range or shape, a table that is
-        not finite or not on its fixed-point grid.
+        not finite or not on its fixed-point grid, a checksum that does not match (the file was
+        changed after the design wrote it).
     """
     path = pathlib.Path(path)
     source = str(path)
@@ -271,7 +292,7 @@ def load_controller_file(path):
         isinstance(weights[0], list) else 0
     W = _table(tables, "weights", (period, width), source) if width else np.zeros((period, 0))
     try:
-        return StoredController(law=law, W=W, L=L, q_order=q_order,
+        ctrl = StoredController(law=law, W=W, L=L, q_order=q_order,
                                 dt=None if dt is None else float(dt),
                                 units=None if units is None else tuple(units),
                                 radii=list(data.get("radii", [])),
@@ -280,3 +301,14 @@ def load_controller_file(path):
                                 source=dict(data.get("source", {})), **arrays)
     except ValueError as exc:
         raise ControllerFileError(f"{source}: {exc}") from None
+    try:
+        expected = checksum(data)
+    except ValueError as exc:                  # a NaN or infinity somewhere outside the tables
+        raise ControllerFileError(f"{source}: not as design wrote it ({exc})") from None
+    if data.get("checksum") != expected:
+        if "checksum" not in data:
+            raise ControllerFileError(f"{source}: checksum: missing (a file of an earlier ehlib, "
+                                      f"or edited by hand): design it again")
+        raise ControllerFileError(f"{source}: checksum: does not match: the file was changed "
+                                  f"after the design wrote it (edited by hand?); design it again")
+    return ctrl

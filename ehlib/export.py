@@ -131,7 +131,8 @@ def export(ctrl, fmt, folder):
     Raises
     ------
     ValueError
-        An unknown format, or a controller file that is not valid.
+        An unknown format, a controller file that is not valid, or a controller whose recorded
+        stability checks are not all stable (a file must record at least one).
 
     Examples
     --------
@@ -146,8 +147,17 @@ def export(ctrl, fmt, folder):
     """
     if fmt not in FORMATS:
         raise ValueError(f"fmt: expected one of {', '.join(FORMATS)}, got {fmt!r}")
+    source = "ctrl"
     if not isinstance(ctrl, StoredController):
+        source = str(ctrl)
         ctrl = load_controller_file(ctrl)
+        if not ctrl.radii:
+            raise ValueError(f"{source}: radii: the file records no stability check; design "
+                             f"it again")
+    unchecked = [r for r in ctrl.radii if not isinstance(r, dict) or r.get("verdict") != "stable"]
+    if unchecked:
+        raise ValueError(f"{source}: radii: not every recorded check is stable ("
+                         f"{unchecked[0]!r}): a controller is exported only when it is")
     folder = pathlib.Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     t = tables(ctrl)

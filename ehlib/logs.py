@@ -260,7 +260,7 @@ def _check_sample_column(path, sample, period):
     if points != period:
         raise LogError(f"{path}, line {int(resets[0]) + 3}: the sample column counts {points} "
                        f"points a period (it returns to 0 after {points - 1}), not the period "
-                       f"{period} given (--period)")
+                       f"{period} (--period, or the model's)")
     expected = np.arange(sample.size) % period
     wrong = np.flatnonzero(sample != expected)
     if wrong.size:

@@ -207,6 +207,11 @@ def read_nominal(path, period=None):
     if period is not None and n != period:
         raise LogError(f"{path}: {n} points, not the period's {period}")
     zeros = np.zeros(n)
+    for name in ("input_se", "output_se"):
+        negative = np.flatnonzero(table.get(name, zeros) < 0)
+        if negative.size:
+            raise LogError(f"{path}, line {int(negative[0]) + 2}: {name} "
+                           f"{table[name][negative[0]]:g}: a standard error is not negative")
     return Nominal(input=table["input"], output=table["output"],
                    input_se=table.get("input_se", zeros), output_se=table.get("output_se", zeros),
                    periods=1)

@@ -173,6 +173,7 @@ CASES = {
                                            "ctrl"),
     "controller_file.save_controller": (lambda f: controller_file.save_controller(
         CTRL, f["dir"] / "c.json"), "ctrl"),
+    "controller_file.checksum": (lambda f: controller_file.checksum([1]), "data"),
     "controller_file.load_controller_file": (lambda f: controller_file.load_controller_file(
         f["missing"]), "path"),
     "target.stored": (lambda f: target.stored([np.nan]), "x"),
