@@ -389,11 +389,12 @@ SAID = {
              "the periodic model predicts the rig no measurably better than a time-invariant one "
              "on data neither was fitted to"),
     "new": ("new-model-predicts-better", "paper-selected",
-            "a model identified about the improved trajectory predicts better than the previous one",
-            "a model identified about the improved trajectory does not predict better than the "
-            "previous one",
-            "a model identified about the improved trajectory predicts no measurably better than "
-            "the previous one"),
+            "with the structure chosen from data, a model identified about the improved "
+            "trajectory predicts better than the previous one",
+            "with the structure chosen from data, a model identified about the improved "
+            "trajectory does not predict better than the previous one",
+            "with the structure chosen from data, a model identified about the improved "
+            "trajectory predicts no measurably better than the previous one"),
     "it1": ("iteration-1-improves", "paper-selected", "the first iteration improves the tracking",
             "the first iteration does not improve the tracking",
             "the first iteration changes the tracking by less than the spread over seeds"),

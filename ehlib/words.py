@@ -159,7 +159,8 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*"):
     ``holds`` is the clause when the claim holds (also said, with the count of ``k`` of ``n``
     seeds, when it holds in part), ``fails`` when it does not hold and ``undecided`` when the
     interval over seeds reaches across the threshold. The prose then never asserts what its
-    verdict in brackets denies. ``mark`` wraps the verdict (Markdown's italics by default; ""
+    verdict in brackets denies; after a clause that denies the claim, the bracket says that it
+    is the claim that does not hold ("(the claim *does not hold*)"). ``mark`` wraps the verdict (Markdown's italics by default; ""
     for glued text, which is shown as it is).
 
     >>> from ehlib.words import claim_said
@@ -183,5 +184,5 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*"):
             raise ValueError("k, n: a claim that holds in part is said with its count of seeds")
         return f"{holds} on {count(k, n)} ({mark}holds in part{mark})"
     if verdict == "does not hold":
-        return f"{fails} ({mark}does not hold{mark})"
+        return f"{fails} (the claim {mark}does not hold{mark})"
     return f"{undecided} ({mark}undecided{mark})"
