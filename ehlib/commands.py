@@ -244,7 +244,6 @@ def validate(model_path, csv, nominal="model", period=None):
         A bad model file, log or nominal file.
     """
     from . import logs, validation
-    from .ident import PeriodicARXModel
     from .model_io import load_model
 
     model = load_model(model_path)
@@ -291,14 +290,8 @@ def check(model_path, plants=(), band=None, margin=MARGIN, q_order=4, mu=1e-2, s
     period = _period_of(model, period, model_path)
     if band is not None:
         _band_basis(period, band)                # a band the period has, or an error naming it
-    others = {}
-    for p in plants:
-        other = load_model(p)
-        n = getattr(other, "period", None)
-        if n is not None and n != period:
-            raise ValueError(f"{p}: a periodic model of {n} points, but {model_path} has "
-                             f"{period}")
-        others[pathlib.Path(p).name] = other
+    others = {pathlib.Path(p).name: _plant(p, period, model_path, periodic=False)
+              for p in plants}
     result = logs.check_model(model, period=period, mu=mu, step=step, plants=others, band=band,
                               margin=margin, q_order=q_order,
                               name=pathlib.Path(model_path).name)
@@ -339,7 +332,7 @@ def _plausible_reference(r, y, reference, what):
 
 def _band_basis(N, band):
     """The harmonic basis of the band 0 .. ``band`` of a period of ``N``, its error naming the
-    band."""
+    band (the command's ``--band``)."""
     from .learning import harmonic_basis
 
     top = (N - 1) // 2
@@ -348,6 +341,22 @@ def _band_basis(N, band):
         raise ValueError(f"band: harmonics 0..{band} asked, but a period of {N} points has "
                          f"harmonics 0..{top} only")
     return harmonic_basis(N, band)
+
+
+def _plant(path, period, model_path, periodic=True):
+    """The model of the file ``path``, checked against ``model_path``'s period (and, with
+    ``periodic``, required to be periodic), an error naming the file otherwise."""
+    from .ident import PeriodicARXModel
+    from .model_io import load_model
+
+    other = load_model(path)
+    if isinstance(other, PeriodicARXModel):
+        if other.period != period:
+            raise ValueError(f"{path}: a periodic model of {other.period} points, but "
+                             f"{model_path} has {period}")
+    elif periodic:
+        raise ValueError(f"{path}: expected a periodic model of the period {period}")
+    return other
 
 
 def design(model_path, reference, out, nominal="model", q_order=4, plant=None, margin=MARGIN,
@@ -416,11 +425,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
                          f"before it applies that sample's command, so the command cannot move "
                          f"that output; fit with --delay 1 or more")
     N = model.period
-    other = None
-    if plant is not None:
-        other = load_model(plant)
-        if not isinstance(other, PeriodicARXModel) or other.period != N:
-            raise ValueError(f"{plant}: expected a periodic model of the period {N}")
+    other = None if plant is None else _plant(plant, N, model_path)
     r = stored(logs.read_reference(reference, N))
     n, source = _nominal(nominal, N, model_path=model_path)
     u_nom, y_nom = stored(n.input), stored(n.output)

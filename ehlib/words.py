@@ -160,8 +160,8 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*"):
     seeds, when it holds in part), ``fails`` when it does not hold and ``undecided`` when the
     interval over seeds reaches across the threshold. The prose then never asserts what its
     verdict in brackets denies; after a clause that denies the claim, the bracket says that it
-    is the claim that does not hold ("(the claim *does not hold*)"). ``mark`` wraps the verdict (Markdown's italics by default; ""
-    for glued text, which is shown as it is).
+    is the claim that does not hold ("(the claim *does not hold*)"). ``mark`` wraps the
+    verdict (Markdown's italics by default; "" for glued text, which is shown as it is).
 
     >>> from ehlib.words import claim_said
 
