@@ -1,18 +1,24 @@
 """ehlib: identification and repetitive control of an electrohydraulic actuator as a linear
 periodic system, with a physics-based simulated rig that stands in for the hardware.
 
-The library core (:mod:`ehlib.ident`, :mod:`ehlib.repetitive`, :mod:`ehlib.lifted`,
-:mod:`ehlib.learning`, with :mod:`ehlib.logs` and :mod:`ehlib.model_io` for logs and model files)
-imports nothing of the simulated rig: ``ehlib.Rig`` is loaded only when it is asked for.
+The package is in layers; a layer imports only the layers below it (``make test`` checks it):
+
+* :mod:`ehlib.core` -- any periodic machine: identification (eqs. 9-14), the repetitive
+  controller (eq. 15), the lifted stability test (eq. 16), learning, evaluation; no rig, no
+  files, no plots;
+* :mod:`ehlib.files` -- one CSV reader; logs, model files, nominal files, controller files;
+* :mod:`ehlib.deploy` -- a controller as a real-time target runs it: the runtime and the export
+  to C, JSON and CSV;
+* :mod:`ehlib.rig` -- the simulated rig (physics, inner loop, parameters, cam, variants): the
+  only door is :class:`ehlib.rig.simulator.Rig`;
+* :mod:`ehlib.experiments` -- the paper's procedure on the rig: designs, the baseline, the
+  iterations;
+* :mod:`ehlib.studies` -- many seeds, variants and designs, as jobs on the Dask engine;
+* :mod:`ehlib.report` -- figures, tables, prose made from numbers, the claims ledger;
+* :mod:`ehlib.cli` -- ``python -m ehlib``: the book's experiments and your own machine's job.
+
+Importing a layer loads none of its modules: ``from ehlib.core import ident``.
 """
 
-__all__ = ["Rig"]
+__all__ = ["core", "files", "deploy", "rig", "experiments", "studies", "report", "cli"]
 __version__ = "0.1.0"
-
-
-def __getattr__(name):
-    if name == "Rig":
-        from .rig import Rig
-
-        return Rig
-    raise AttributeError(f"module 'ehlib' has no attribute {name!r}")

@@ -1,0 +1,129 @@
+"""The book's experiments on the simulated rig: ``baseline``, ``reproduce``, and the lists of the
+designs and the rig variants (``designs``, ``rigs``).
+
+``baseline`` runs the Section 3 experiment (LTI identification about zero, repetitive control and
+feedforward on the three cam profiles) and writes ``DIR/baseline.csv`` with the columns
+``amplitude_mm,max_error_um,rms_error_um``.
+
+``reproduce`` runs the baseline on the 11.4 mm profile and K successive iterations (default 2) of
+a named design (``--design``, default the learning design; ``designs`` lists them) and writes
+``DIR/table1.csv`` (the columns of :meth:`ehlib.experiments.procedure.Reproduction.table1`) and
+the figures 4 to 9 as PNG files; a design that chooses its model structure by control also
+writes ``DIR/selection.csv``, every candidate's criterion in each iteration
+(:mod:`ehlib.experiments.structure_by_control`). ``DIR/inputs.csv`` holds what would go to the
+valve: one row per point of the period, the column ``nominal`` (the baseline's input) and one
+column per iteration (``iteration 1``, ...) with the fixed input in force after it, in m
+(:meth:`ehlib.experiments.procedure.Reproduction.inputs_table`).
+
+``--rig`` names the rig variant both run on (default ``as-built``); ``rigs`` lists the variants
+(``data/rig_variants.csv``) with their one-line descriptions and overrides.
+"""
+from __future__ import annotations
+
+import argparse
+import pathlib
+import time
+
+from ..experiments.designs import DEFAULT, DESIGNS
+from ..rig.params import DEFAULT_VARIANT, rig_variants, variant_table
+from . import COMMANDS
+
+
+def parser(name):
+    """The argument parser of the command ``name`` (``baseline``, ``reproduce``, ``designs`` or
+    ``rigs``)."""
+    p = argparse.ArgumentParser(prog=f"python -m ehlib {name}", description=COMMANDS[name][1])
+    if name in ("baseline", "reproduce"):
+        what = "baseline.csv" if name == "baseline" else "table1.csv and the figures"
+        p.add_argument("--out", required=True, help=f"folder for {what}")
+        p.add_argument("--seed", type=int, default=0,
+                       help="seed of the rig's noise and excitation")
+        p.add_argument("--rig", default=DEFAULT_VARIANT, choices=list(rig_variants()),
+                       help="the rig variant (default: %(default)s); see `rigs`")
+    if name == "reproduce":
+        p.add_argument("--iterations", type=int, default=2, help="number of iterations K")
+        p.add_argument("--design", default=DEFAULT, choices=list(DESIGNS),
+                       help="the design of each iteration (default: %(default)s); see `designs`")
+        p.add_argument("--unguarded", action="store_true",
+                       help="accept every result that ran, better or not (default: only results "
+                            "that beat the nominal by more than the noise)")
+    return p
+
+
+def run(name, argv):
+    """Parse ``argv`` for the command ``name`` and run it; returns the exit status."""
+    args = parser(name).parse_args(argv)
+    return {"baseline": _baseline, "reproduce": _reproduce, "designs": _designs,
+            "rigs": _rigs}[name](args)
+
+
+def _baseline(args):
+    from ..experiments.baseline import run_baseline   # the rig, loaded to run it
+
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    print(f"baseline: identifying and tracking on the rig {args.rig} (seed {args.seed}) ...",
+          flush=True)
+    result = run_baseline(seed=args.seed, variant=args.rig)
+    table = result.table()[["amplitude_mm", "max_error_um", "rms_error_um"]].round(2)
+    path = out / "baseline.csv"
+    table.to_csv(path, index=False)
+    print(table.to_string(index=False))
+    print(f"wrote {path} in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _reproduce(args):
+    import matplotlib                                 # the figures, loaded to draw them
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from ..experiments.procedure import reproduce     # the rig, loaded to run it
+    from ..report import plots
+
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    print(f"reproduce: rig {args.rig}, design {args.design}, seed {args.seed}, "
+          f"{args.iterations} iterations", flush=True)
+    rep = reproduce(seed=args.seed, iterations=args.iterations, design=args.design,
+                    guard=not args.unguarded, progress=lambda line: print("  " + line, flush=True),
+                    variant=args.rig)
+    table = rep.table1()
+    table.round(3).to_csv(out / "table1.csv", index=False)
+    rep.inputs_table().to_csv(out / "inputs.csv", index=False, float_format="%.9g")
+    chosen = [it.selection.table.assign(iteration=it.index) for it in rep.iterations
+              if it.selection is not None]
+    if chosen:                        # a design that chose its structure: every candidate's figure
+        pd.concat(chosen)[["iteration", *chosen[0].columns.drop("iteration")]].round(3).to_csv(
+            out / "selection.csv", index=False)
+    plots.style()
+    figures = plots.reproduction_figures(rep)
+    for figure_name, draw in sorted(figures.items()):
+        draw()
+        plt.savefig(out / f"{figure_name}.png", bbox_inches="tight")
+        plt.close("all")
+    shown = table[["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "accepted",
+                   "candidate_max_um", "candidate_rms_um", "order", "scheduling"]]
+    print(shown.round(1).to_string(index=False))
+    print(f"wrote {out / 'table1.csv'}, {out / 'inputs.csv'} and {len(figures)} figures in "
+          f"{time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _designs(args):
+    for name, d in DESIGNS.items():
+        print(f"{name:<18s} {d.summary}")
+    return 0
+
+
+def _rigs(args):
+    rows = variant_table()
+    for name, description in rig_variants().items():
+        print(f"{name:<12s} {description}")
+        for row in rows:
+            if row["variant"] == name and row["name"] != "description":
+                print(f"{'':<12s}   {row['name']} = {row['value']} {row['unit']}")
+    return 0

@@ -1,0 +1,635 @@
+"""The command line's jobs for your own machine, each as a function (``python -m ehlib CMD`` runs
+the function of the same name and prints its result):
+
+* :func:`nominal`: the nominal trajectories of a raw log (:mod:`ehlib.nominal`);
+* :func:`fit`: the periodic ARX model of eq. (13) about the nominal, its order and delay given or
+  chosen by cross-validation (:mod:`ehlib.structure`), with its sample time and units;
+* :func:`validate`: its one-step and free-run fit on a second log (:mod:`ehlib.validation`);
+* :func:`design`: the repetitive controller of eq. (15) with its feedforward, or the norm-optimal
+  learning in a band, checked on the model and on a second model (:mod:`ehlib.stability`);
+  refused unless every radius is below 1 by the margin;
+* :func:`check`: those radii, by their names, with ``undecided`` within the margin of 1;
+* :func:`export`: the controller as integer tables, JSON, CSV or C (:mod:`ehlib.export`);
+* :func:`learn`: the norm-optimal update from a measured trial, for learning between trials.
+
+A nominal is named the same way everywhere: ``"mean"`` (the periodic mean of the log at hand),
+``"none"`` (the log is deviations already), ``"model"`` (the nominal kept in the model file by
+:func:`fit`; none if it kept none) or the path of a nominal file.
+"""
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core import ident, learning, repetitive, stability, validation
+from ..core.checks import integer, number
+from ..core.fixed_point import quantised
+from ..core.ident import PeriodicARXModel
+from ..core.learning import harmonic_basis
+from ..core.nominal import Nominal, periodic_mean
+from ..core.stability import MARGIN, check_model
+from ..core.structure_by_prediction import choose_by_prediction
+from ..deploy import export as exporting
+from ..files import logs, model_files
+from ..files.controller_files import StoredController, save_controller
+from ..files.csv_tables import LogError
+from ..files.model_files import load_model, save_model
+from ..files.nominal_files import read_nominal, write_nominal
+
+#: Trials of the learning law simulated on the model for the first input of ``design --law
+#: learning``.
+FIRST_TRIALS = 20
+#: The largest spread of a trial's input between periods, relative to its largest value, that
+#: :func:`learn` accepts as one input held for the trial.
+HELD = 1e-6
+
+
+def _periodic_mean(u, y, period, log):
+    """:func:`ehlib.nominal.periodic_mean` of a log, its errors naming the file ``log``."""
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            return periodic_mean(u, y, period)
+    except FloatingPointError:
+        raise ValueError(f"{log}: values too large to average (their squares overflow): a "
+                         f"log in other units?") from None
+    except ValueError as exc:
+        raise ValueError(f"{log}: {exc}") from None
+
+
+def _nominal(spec, period, u=None, y=None, model_path=None, log=None):
+    """``(Nominal, what it is)`` for a nominal named as the module docstring says."""
+    if spec == "none":
+        return Nominal.zero(period), "none (the log is deviations)"
+    if spec == "mean":
+        if u is None:
+            raise ValueError("nominal: 'mean' needs a log to take the periodic mean of")
+        n = _periodic_mean(u, y, period, log)
+        return n, f"the periodic mean of the log over its {n.periods} periods"
+    if spec == "model":
+        if model_path is None:
+            raise ValueError("nominal: 'model' names the nominal a model file keeps, and there "
+                             "is no model file here: use mean, none or a nominal file")
+        kept = model_files.load_nominal(model_path)
+        if kept is None:
+            return Nominal.zero(period), "none (the model file keeps none)"
+        return kept, f"the model file's ({pathlib.Path(model_path).name})"
+    path = pathlib.Path(spec)
+    return read_nominal(path, period), f"{path.name}"
+
+
+def _period_of(model, period, model_path):
+    """The period of ``model``: its own for a periodic model (a ``period`` given that differs
+    is an error, not ignored), ``period`` for a time-invariant one."""
+    if not isinstance(model, PeriodicARXModel):
+        return integer("period", period, low=1)
+    if period is not None and integer("period", period, low=1) != model.period:
+        raise ValueError(f"period: {period} given, but {model_path} is a periodic model of "
+                         f"{model.period} points; leave --period out")
+    return model.period
+
+
+def nominal(csv, period, out):
+    """The nominal of a raw log (its periodic mean with standard errors), written to ``out``.
+
+    Parameters
+    ----------
+    csv : str or pathlib.Path
+        The raw log (:func:`ehlib.logs.read_log`).
+    period : int
+        The period N, in samples.
+    out : str or pathlib.Path
+        The nominal file to write (:func:`ehlib.nominal.write_nominal`).
+
+    Returns
+    -------
+    ehlib.nominal.Nominal
+        The nominal.
+
+    Raises
+    ------
+    ValueError
+        A bad log (naming the file and line) or a log of fewer than two periods.
+    """
+    u, y = logs.read_log(csv, period, excited=False)
+    n = _periodic_mean(u, y, period, csv)
+    write_nominal(n, out)
+    return n
+
+
+@dataclass
+class Fitted:
+    """What :func:`fit` made: the ``model``, the file ``path``, the ``nominal`` subtracted and
+    ``nominal_source`` (what it is), the log's ``samples``, and ``choice``
+    (:class:`ehlib.structure.StructureChoice`) when the order or the delay was chosen."""
+
+    model: object
+    path: pathlib.Path
+    nominal: object
+    nominal_source: str
+    samples: int
+    choice: object = None
+
+
+def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=None, units=None,
+        lti=False, max_order=6, max_delay=5):
+    """Fit eq. (13) to a log about its nominal and save the model (``python -m ehlib fit``).
+
+    Parameters
+    ----------
+    csv : str or pathlib.Path
+        The log.
+    period : int
+        The period N, in samples.
+    order, delay : int or "auto"
+        Order n of A (and of B unless ``nb``) and the delay d; ``"auto"``: chosen by the rule
+        of :mod:`ehlib.structure` among orders 1 .. ``max_order`` and delays 1 .. ``max_delay``
+        (from 1: the controller measures a sample's output before it applies that sample's
+        command).
+    out : str or pathlib.Path
+        The model file to write.
+    nb : int, optional
+        Order of B.
+    window : int, optional
+        Window of eq. (13) (0).
+    nominal : str, optional
+        ``"mean"`` (default), ``"none"`` or a nominal file (module docstring); kept in the
+        model file.
+    dt : float, optional
+        Sample time, s, kept in the model (``to_control()`` uses it).
+    units : tuple of str, optional
+        ``(input unit, output unit)``, kept in the model.
+    lti : bool, optional
+        The time-invariant model of eq. (11) instead (order and delay given).
+    max_order, max_delay : int, optional
+        The largest candidates of ``"auto"`` (6 and 5).
+
+    Returns
+    -------
+    Fitted
+
+    Raises
+    ------
+    ValueError
+        A bad log, nominal file or argument, too few periods for the order.
+    """
+    period = integer("period", period, low=1)
+    auto = order == "auto" or delay == "auto"
+    if auto and lti:
+        raise ValueError("order: 'auto' chooses the structure of the periodic model; give "
+                         "--order and --delay with --lti")
+    order = order if order == "auto" else integer("order", order, low=0)
+    delay = delay if delay == "auto" else integer("delay", delay, low=0)
+    if dt is not None:
+        number("dt", dt, low=0, low_open=True)
+    u, y = logs.read_log(csv, period)
+    n, source = _nominal(nominal, period, u, y)
+    du, dy = n.deviations(u, y)
+    choice = None
+    if auto:
+        orders = range(1, integer("max_order", max_order, low=1) + 1) if order == "auto" \
+            else [order]
+        delays = range(1, integer("max_delay", max_delay, low=1) + 1) if delay == "auto" \
+            else [delay]
+        if nominal == "mean":              # each fold about its own training periods' mean
+            choice = choose_by_prediction(u, y, period, orders, delays, nb=nb, window=window)
+        else:
+            choice = choose_by_prediction(du, dy, period, orders, delays, nb=nb, window=window,
+                                      estimate_nominal=False)
+        order, delay, nb = choice.order, choice.delay, choice.nb
+    model = fit_data(du, dy, period, order, delay, nb=nb, window=window, periodic=not lti,
+                          source=csv)
+    model = dataclasses.replace(model, dt=None if dt is None else float(dt),
+                                units=None if units is None else tuple(units))
+    fitted_on = {"log": pathlib.Path(csv).name, "samples": int(u.size), "period": period,
+                 "nominal": source, "command": "python -m ehlib fit"}
+    if choice is not None:
+        rows = choice.table.round(4).to_dict(orient="records")
+        fitted_on["structure"] = {"rule": choice.rule, "table": [
+            {k: (v if not isinstance(v, float) or np.isfinite(v) else None) for k, v in r.items()}
+            for r in rows]}
+    path = save_model(model, out, fitted_on=fitted_on, nominal=None if nominal == "none" else n)
+    return Fitted(model=model, path=path, nominal=n, nominal_source=source, samples=int(u.size),
+                  choice=choice)
+
+
+def validate(model_path, csv, nominal="model", period=None):
+    """One-step and free-run error and fit % of a model file on a second log.
+
+    Parameters
+    ----------
+    model_path : str or pathlib.Path
+        The model file.
+    csv : str or pathlib.Path
+        The log it was not fitted on.
+    nominal : str, optional
+        The nominal subtracted from the log (module docstring; default ``"model"``).
+    period : int, optional
+        N, for a time-invariant model.
+
+    Returns
+    -------
+    validation : ehlib.validation.Validation
+        The figures, in the log's output unit.
+    nominal_source : str
+        What the nominal subtracted was.
+
+    Raises
+    ------
+    ValueError
+        A bad model file, log or nominal file.
+    """
+    model = load_model(model_path)
+    N = _period_of(model, period, model_path)
+    u, y = logs.read_log(csv, N)
+    n, source = _nominal(nominal, N, u, y, model_path, log=csv)
+    du, dy = n.deviations(u, y)
+    return validation.validate(model, du, dy, period=N), source
+
+
+def check(model_path, plants=(), band=None, margin=MARGIN, q_order=4, mu=1e-2, step=0.5,
+          period=None):
+    """The radii of the repetitive controller of eq. (15) and of the norm-optimal learning
+    designed on a model file, on that model and on each model of ``plants``.
+
+    Parameters
+    ----------
+    model_path : str or pathlib.Path
+        The model file designed on.
+    plants : sequence of str or pathlib.Path, optional
+        Model files of the same machine from other logs, checked on too.
+    band : int, optional
+        The learning band (harmonics 0 .. band); without one the learning's radius is 1 up to
+        rounding and its verdict ``undecided``.
+    margin, q_order, mu, step : optional
+        The verdicts' margin, the Q filter's order, the learning's penalty and step.
+    period : int, optional
+        N, for a time-invariant model.
+
+    Returns
+    -------
+    list of ehlib.stability.Radius
+        One for each law on each model.
+
+    Raises
+    ------
+    ValueError
+        A bad model file or argument.
+    """
+    model = load_model(model_path)
+    period = _period_of(model, period, model_path)
+    if band is not None:
+        _band_basis(period, band)                # a band the period has, or an error naming it
+    others = {pathlib.Path(p).name: _plant(p, period, model_path, periodic=False)
+              for p in plants}
+    result = check_model(model, period=period, mu=mu, step=step, plants=others, band=band,
+                              margin=margin, q_order=q_order,
+                              name=pathlib.Path(model_path).name)
+    return result["radii"]
+
+
+@dataclass
+class Designed:
+    """What :func:`design` made: the controller (``ctrl``, an
+    :class:`ehlib.controller_file.StoredController`), its ``radii``, whether it is
+    ``accepted`` (every radius stable within the margin, and a feedforward that converged),
+    ``reason`` when it is not, ``path`` (None unless accepted) and ``nominal_source``."""
+
+    ctrl: object
+    radii: list
+    accepted: bool
+    reason: str
+    path: object
+    nominal_source: str
+    details: dict = field(default_factory=dict)
+
+
+#: A reference whose range is more than this many times the output's it is compared with is
+#: warned about: most likely in other units than the output's.
+IMPLAUSIBLE = 10.0
+
+
+def _plausible_reference(r, y, reference, what):
+    """Warn when the reference ``r`` spans more than :data:`IMPLAUSIBLE` times the range of
+    ``y`` (``what`` it is): a reference in other units than the output's."""
+    span, seen = float(np.ptp(r)), float(np.ptp(y))
+    if seen > 0 and span > IMPLAUSIBLE * seen:
+        warnings.warn(f"{reference}: the reference spans {span:.3g}, {span / seen:.0f} times "
+                      f"{what} ({seen:.3g}): in the output's units?", stacklevel=3)
+
+
+def _band_basis(N, band):
+    """The harmonic basis of the band 0 .. ``band`` of a period of ``N``, its error naming the
+    band (the command's ``--band``)."""
+    top = (N - 1) // 2
+    band = integer("band", band, low=0)
+    if band > top:
+        raise ValueError(f"band: harmonics 0..{band} asked, but a period of {N} points has "
+                         f"harmonics 0..{top} only")
+    return harmonic_basis(N, band)
+
+
+def _plant(path, period, model_path, periodic=True):
+    """The model of the file ``path``, checked against ``model_path``'s period (and, with
+    ``periodic``, required to be periodic), an error naming the file otherwise."""
+    other = load_model(path)
+    if isinstance(other, PeriodicARXModel):
+        if other.period != period:
+            raise ValueError(f"{path}: a periodic model of {other.period} points, but "
+                             f"{model_path} has {period}")
+    elif periodic:
+        raise ValueError(f"{path}: expected a periodic model of the period {period}")
+    return other
+
+
+def design(model_path, reference, out, nominal="model", q_order=4, plant=None, margin=MARGIN,
+           law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output"):
+    """Design a controller on a model file for a reference and write it, if it passes.
+
+    The repetitive law: the controller of eq. (15) on the model and its feedforward by offline
+    simulation of it (:func:`ehlib.repetitive.feedforward`), checked by the lifted radius of
+    eq. (16) on the model and on ``plant``. The learning law: the norm-optimal learning in the
+    harmonics 0 .. ``band`` (:class:`ehlib.learning.NormOptimalILC`), its first input the one
+    :data:`FIRST_TRIALS` trials reach on the model, checked by its trial-to-trial radius on the
+    model and on ``plant``. Written only when every radius is ``stable`` (below ``1 - margin``).
+
+    Parameters
+    ----------
+    model_path : str or pathlib.Path
+        The periodic model file (its delay at least 1).
+    reference : str or pathlib.Path
+        The reference table (:func:`ehlib.logs.read_reference`), in the output's units.
+    out : str or pathlib.Path
+        The controller file to write.
+    nominal : str, optional
+        The nominal (module docstring; default the model file's).
+    q_order : int, optional
+        The Q filter's order (4, eq. 15).
+    plant : str or pathlib.Path, optional
+        A model file of the machine from another log, checked on.
+    margin : float, optional
+        The verdicts' margin.
+    law : {"repetitive", "learning"}, optional
+        The control law.
+    band : int, optional
+        The learning band (required for ``law="learning"``).
+    mu, step : float, optional
+        The learning's penalty and step.
+    scheduling : {"output", "input"}, optional
+        Eq. (15)'s scheduling (:class:`ehlib.repetitive.RepetitiveController`).
+
+    Returns
+    -------
+    Designed
+
+    Raises
+    ------
+    ValueError
+        A bad file or argument: a model with delay 0, a time-invariant model, another period
+        in the plant, the reference or the nominal, a learning law without a band.
+    """
+    if law not in ("repetitive", "learning"):
+        raise ValueError(f"law: expected 'repetitive' or 'learning', got {law!r}")
+    if law == "repetitive" and band is not None:
+        raise ValueError("band: the repetitive law has no band (it is the learning law's, "
+                         "--law learning)")
+    model = load_model(model_path)
+    if not isinstance(model, PeriodicARXModel):
+        raise ValueError(f"{model_path}: a time-invariant model: fit the periodic model (the "
+                         f"controller is designed point by point)")
+    if model.delay < 1:
+        raise ValueError(f"{model_path}: delay 0: the controller measures the output of a sample "
+                         f"before it applies that sample's command, so the command cannot move "
+                         f"that output; fit with --delay 1 or more")
+    N = model.period
+    other = None if plant is None else _plant(plant, N, model_path)
+    r = quantised(logs.read_reference(reference, N))
+    n, source = _nominal(nominal, N, model_path=model_path)
+    u_nom, y_nom = quantised(n.input), quantised(n.output)
+    _plausible_reference(r, y_nom, reference, "the nominal output")
+    r_delta = r - y_nom
+    names = (pathlib.Path(model_path).name, None if plant is None else pathlib.Path(plant).name)
+    common = dict(nominal_input=u_nom, nominal_output=y_nom, reference=r, dt=model.dt,
+                  units=model.units, margin=float(margin),
+                  source={"model": names[0], "plant": names[1],
+                          "reference": pathlib.Path(reference).name, "nominal": source})
+    details = {}
+    if law == "repetitive":
+        controller = repetitive.RepetitiveController(model, q_order=q_order,
+                                                     scheduling=scheduling)
+        ff, run = repetitive.feedforward(model, r_delta, controller=controller)
+        radii = [stability.repetitive_radius(controller, None, names[0], margin)]
+        if other is not None:
+            radii.append(stability.repetitive_radius(controller, other, names[1], margin))
+        ctrl = StoredController(law="repetitive", feedforward=ff, W=controller.W, L=controller.L,
+                                q_order=controller.q_half, radii=[x.as_dict() for x in radii],
+                                settings={"scheduling": scheduling,
+                                          "feedforward_cycles": int(run.cycles_total)}, **common)
+        details = {"feedforward_converged": bool(run.converged),
+                   "feedforward_cycles": int(run.cycles_total),
+                   "model_error_rms": float(np.sqrt(np.mean(run.error[-1] ** 2)))}
+        refused = None if run.converged else (
+            f"the feedforward did not settle in {run.cycles_total} periods on the model")
+    else:
+        if band is None:
+            raise ValueError("band: the learning law needs its band (--band H): without one its "
+                             "convergence cannot be checked")
+        G = learning.lifted_operator(model)
+        law_ = learning.NormOptimalILC(G, mu=mu, step=step, basis=_band_basis(N, band))
+        u = np.zeros(N)
+        for _ in range(FIRST_TRIALS):
+            u = law_.update(u, r_delta - G @ u)
+        radii = [stability.learning_radius(law_, None, names[0], margin)]
+        if other is not None:
+            radii.append(stability.learning_radius(law_, learning.lifted_operator(other),
+                                                   names[1], margin))
+        ctrl = StoredController(law="learning", feedforward=quantised(u), W=np.zeros((N, 0)), L=0,
+                                q_order=0, radii=[x.as_dict() for x in radii],
+                                settings={"band": int(band), "mu": float(mu),
+                                          "step": float(step), "first_trials": FIRST_TRIALS},
+                                **common)
+        details = {"model_error_rms": float(np.sqrt(np.mean((r_delta - G @ u) ** 2)))}
+        refused = None
+    unstable = [x for x in radii if x.verdict != "stable"]
+    if unstable and refused is None:
+        refused = "; ".join(f"{x.verdict} on {x.on} ({x.name}: "
+                            f"{stability.radius_text(x.value)}, margin {x.margin:g})"
+                            for x in unstable)
+    path = None if refused else save_controller(ctrl, out)
+    return Designed(ctrl=ctrl, radii=radii, accepted=refused is None, reason=refused or "",
+                    path=path, nominal_source=source, details=details)
+
+
+def export(ctrl_path, fmt, out):
+    """Export a controller file (:func:`ehlib.export.export`); returns the files written.
+
+    Parameters
+    ----------
+    ctrl_path : str or pathlib.Path
+        The controller file.
+    fmt : {"c", "json", "csv"}
+        The format.
+    out : str or pathlib.Path
+        The folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+
+    Raises
+    ------
+    ValueError
+        A bad controller file or format.
+    """
+    return exporting.export(ctrl_path, fmt, out)
+
+
+@dataclass
+class Learnt:
+    """What :func:`learn` made: the ``next_input`` (N,) and the file ``path``, the trial's
+    ``trial_rms`` (the RMS of its error averaged over its periods after the first),
+    ``predicted_rms`` (the error the model predicts for the next input), the law's ``radius``
+    (:class:`ehlib.stability.Radius`) and ``periods`` used."""
+
+    next_input: np.ndarray
+    path: pathlib.Path
+    trial_rms: float
+    predicted_rms: float
+    radius: object
+    periods: int
+
+
+def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step=0.5,
+          margin=MARGIN):
+    """The next trial's input from a measured trial: the norm-optimal update of
+    :class:`ehlib.learning.NormOptimalILC` on the model's lifted operator.
+
+    The trial log holds one input, repeated every period (checked: its spread between periods
+    at most :data:`HELD` of its largest value); the error ``r - y`` is averaged over the
+    periods after the first (its transient; with one period, that one). The update is refused
+    when the law's trial-to-trial radius on the model is ``unstable``.
+
+    Parameters
+    ----------
+    model_path : str or pathlib.Path
+        The periodic model file.
+    log : str or pathlib.Path
+        The trial: a raw log of whole periods.
+    reference : str or pathlib.Path
+        The reference table.
+    out : str or pathlib.Path
+        The next input's table to write (``point,input``).
+    band : int, optional
+        The learning band (harmonics 0 .. band).
+    bounds : tuple of float, optional
+        ``(lower, upper)`` limits of the next input (not with a band).
+    mu, step, margin : float, optional
+        The law's penalty and step, the verdict's margin.
+
+    Returns
+    -------
+    Learnt
+
+    Raises
+    ------
+    ValueError
+        A bad file or argument, an input that changes from period to period, a band together
+        with bounds, a law whose radius on the model is unstable.
+    """
+    model = load_model(model_path)
+    if not isinstance(model, PeriodicARXModel):
+        raise ValueError(f"{model_path}: a time-invariant model: fit the periodic model")
+    N = model.period
+    u, y = logs.read_log(log, N, excited=False)          # a trial may hold a constant input
+    r = logs.read_reference(reference, N)
+    periods = u.size // N
+    U = u.reshape(periods, N)
+    held = U.mean(axis=0)
+    spread = float(np.max(np.abs(U - held)))
+    if spread > HELD * max(float(np.max(np.abs(held))), 1e-300):
+        raise ValueError(f"{log}: the input changes from period to period (by up to "
+                         f"{spread:.3g}): a learning trial holds one input for all its periods")
+    if band is not None and bounds is not None:
+        raise ValueError("bounds: not with a band (the bounded update is not restricted to the "
+                         "band)")
+    Y = y.reshape(periods, N)
+    _plausible_reference(r, y, reference, f"the output of {log}")
+    e = r - (Y[1:].mean(axis=0) if periods > 1 else Y[0])
+    G = learning.lifted_operator(model)
+    basis = None if band is None else _band_basis(N, band)
+    law = learning.NormOptimalILC(G, mu=mu, step=step, basis=basis, bounds=bounds)
+    radius = stability.learning_radius(law, None, pathlib.Path(model_path).name, margin)
+    if radius.verdict == "unstable":
+        raise ValueError(f"{model_path}: the learning diverges on its own model ({radius.text()})")
+    nxt = law.update(held, e)
+    path = pathlib.Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("point,input\n" + "\n".join(f"{j},{v!r}" for j, v in
+                                                enumerate(nxt.tolist())) + "\n")
+    return Learnt(next_input=nxt, path=path, trial_rms=float(np.sqrt(np.mean(e ** 2))),
+                  predicted_rms=float(np.sqrt(np.mean((e - G @ (nxt - held)) ** 2))),
+                  radius=radius, periods=periods)
+
+
+# --------------------------------------------------------------------------------------------
+# A model of a log
+
+def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
+    """The model of a log: periodic ARX (eq. 13) with ``window`` (or, ``periodic=False``, the
+    time-invariant ARX of eq. 11), orders ``order`` and ``nb`` (default ``order``), ``delay``.
+
+    Raises :class:`LogError` for a bad log (:func:`read_log`) and for too few periods for the
+    order (each point of the period needs at least ``order + nb + 1`` periods, fewer with a
+    window).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV log (:func:`read_log`).
+    period : int
+        Samples a period, N.
+    order, delay : int
+        Order n of A (and of B unless ``nb``) and the delay d of eq. (3).
+    nb : int, optional
+        Order m of B.
+    window : int, optional
+        Half-width of the window of neighbouring points (0: eq. 13).
+    periodic : bool, optional
+        False: the time-invariant model of eq. (11).
+
+    Returns
+    -------
+    ehlib.ident.PeriodicARXModel or ehlib.ident.ARXModel
+        The fitted model.
+
+    Raises
+    ------
+    LogError
+        A bad log, or too few periods for the order.
+    """
+    u, y = logs.read_log(path, period)
+    return fit_data(u, y, period, order, delay, nb=nb, window=window, periodic=periodic,
+                    source=path)
+
+
+def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, source="data"):
+    """:func:`fit_log` on data already read (``source`` names them in the errors)."""
+    period = integer("period", period, low=1)
+    order, delay = integer("order", order, low=0), integer("delay", delay, low=0)
+    nb = order if nb is None else integer("nb", nb, low=0)
+    window = integer("window", window, low=0)
+    cycles, need = u.size // int(period), order + nb + 1
+    if periodic and (cycles - 1) * (2 * int(window) + 1) <= need:   # the first period lacks history
+        raise LogError(f"{source}: {cycles} periods give too few equations per point for "
+                       f"{need} parameters (order {order}, nb {nb}, window {window}); log "
+                       f"more periods or lower the order")
+    try:
+        if periodic:
+            return ident.fit_periodic_arx(u, y, period=period, na=order, nb=nb, delay=delay,
+                                          window=window)
+        return ident.fit_arx(u, y, na=order, nb=nb, delay=delay)
+    except ValueError as exc:                       # e.g. a lag longer than a period
+        raise LogError(f"{source}: {exc}") from None

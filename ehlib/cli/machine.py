@@ -1,0 +1,252 @@
+"""Your own machine's job, one command a step (each also a function of
+:mod:`ehlib.cli.commands`; each error a message naming the file, the line or the field, with exit
+status 2, never a traceback):
+
+* ``nominal --csv LOG --period N --out NOMINAL.csv``: the nominal input and output of a raw log
+  (its periodic mean, with standard errors; :mod:`ehlib.core.nominal`);
+* ``fit --csv LOG --period N --order n|auto --delay d|auto [--nb m] [--window w] [--nominal
+  NOMINAL.csv|mean|none] [--dt S] [--units IN,OUT] --out MODEL``: the periodic ARX model of
+  eq. (13) about the nominal, ``auto`` choosing the structure by cross-validation over the log's
+  periods (:mod:`ehlib.core.structure_by_prediction`; the candidates' table printed);
+* ``validate MODEL --csv LOG2 [--json]``: one-step and free-run fit on a second log
+  (:mod:`ehlib.core.validation`);
+* ``design MODEL --reference REF.csv [--plant MODEL2] [--q-order q] [--margin m] [--law
+  repetitive|learning] [--band H] --out CTRL``: the controller of eq. (15) and its feedforward (or
+  the learning in a band), refused with exit status 1 unless every radius on the model and on
+  ``--plant`` is below 1 by the margin (:mod:`ehlib.core.stability`);
+* ``check MODEL [--plant MODEL2] [--band H] [--margin m] [--json]``: every radius by its name,
+  ``undecided`` within the margin of 1; exit status 1 unless every one is stable;
+* ``export CTRL --format c|json|csv --out DIR``: integer fixed-point tables, or C99
+  (:mod:`ehlib.deploy.export`);
+* ``learn MODEL --log TRIAL.csv --reference REF.csv [--band H] [--bounds LO,HI] --out NEXT.csv``:
+  the next trial's input by the norm-optimal update.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..core.stability import MARGIN
+from . import COMMANDS, commands
+from .arguments import bounds, integer_or_auto, joined_bounds, reported, units
+
+
+def parser(name):
+    """The argument parser of the machine command ``name``."""
+    p = argparse.ArgumentParser(prog=f"python -m ehlib {name}", description=COMMANDS[name][1])
+    _arguments(name, p)
+    return p
+
+
+def run(name, argv):
+    """Parse ``argv`` for the command ``name`` and run it: its errors are messages (exit status
+    2), its warnings printed; returns the exit status."""
+    args = parser(name).parse_args(joined_bounds(list(argv)))
+    return reported(RUNS[name], args)
+
+
+def _arguments(name, p):
+    if name == "nominal":
+        p.add_argument("--csv", required=True, help="the raw log (header input,output[,sample])")
+        p.add_argument("--period", type=int, required=True, help="samples a period, N")
+        p.add_argument("--out", required=True, help="the nominal file to write (CSV)")
+    elif name == "fit":
+        p.add_argument("--csv", required=True, help="the log: header input,output[,sample]; whole "
+                                                     "periods, the first sample at point 0")
+        p.add_argument("--period", type=int, required=True, help="samples a period, N")
+        p.add_argument("--order", type=integer_or_auto, required=True,
+                       help="order n of A (and of B unless --nb), or auto")
+        p.add_argument("--delay", type=integer_or_auto, required=True,
+                       help="the delay d, samples, or auto")
+        p.add_argument("--nb", type=int, default=None, help="order m of B (default: --order)")
+        p.add_argument("--window", type=int, default=0,
+                       help="fit each point on +-w neighbouring points too (default 0: eq. 13)")
+        p.add_argument("--nominal", default="mean",
+                       help="subtracted before the fit: mean (the log's periodic mean, default), "
+                            "none (a log of deviations) or a nominal file")
+        p.add_argument("--dt", type=float, default=None, help="sample time, s (kept in the model)")
+        p.add_argument("--units", type=units, default=None,
+                       help="IN,OUT: the input's and the output's units (kept in the model)")
+        p.add_argument("--max-order", type=int, default=6, help="largest order auto tries (6)")
+        p.add_argument("--max-delay", type=int, default=5, help="largest delay auto tries (5)")
+        p.add_argument("--lti", action="store_true", help="a time-invariant model (eq. 11) instead")
+        p.add_argument("--out", required=True, help="the model file to write (JSON)")
+    elif name == "validate":
+        p.add_argument("model", help="a model file written by `fit`")
+        p.add_argument("--csv", required=True, help="a log the model was not fitted on")
+        p.add_argument("--nominal", default="model",
+                       help="model (the model file's, default), mean, none or a nominal file")
+        p.add_argument("--period", type=int, default=None, help="N, for a time-invariant model")
+        p.add_argument("--json", action="store_true",
+                       help="end with one JSON line of every figure")
+    elif name == "design":
+        p.add_argument("model", help="the periodic model file")
+        p.add_argument("--reference", required=True,
+                       help="CSV with a column reference, one row a point, in the output's units")
+        p.add_argument("--nominal", default="model",
+                       help="model (the model file's, default), none or a nominal file")
+        p.add_argument("--q-order", type=int, default=4, help="order of the Q filter (4, eq. 15)")
+        p.add_argument("--plant", default=None, help="a model fitted on another log: checked on")
+        p.add_argument("--margin", type=float, default=MARGIN,
+                       help="every radius must be below 1 - margin (default %(default)s)")
+        p.add_argument("--law", choices=("repetitive", "learning"), default="repetitive")
+        p.add_argument("--band", type=int, default=None,
+                       help="the learning's band: harmonics 0..H (--law learning)")
+        p.add_argument("--mu", type=float, default=1e-2, help="the learning's penalty (0.01)")
+        p.add_argument("--step", type=float, default=0.5, help="the learning's step (0.5)")
+        p.add_argument("--out", required=True, help="the controller file to write (JSON)")
+    elif name == "check":
+        p.add_argument("model", help="a model file written by `fit` or model.save")
+        p.add_argument("--plant", action="append", default=None,
+                       help="a model fitted on another log, checked on too (repeatable)")
+        p.add_argument("--band", type=int, default=None,
+                       help="the learning's band: harmonics 0..H (without one: undecided)")
+        p.add_argument("--margin", type=float, default=MARGIN,
+                       help="stable below 1 - margin, unstable above 1 + margin, else undecided "
+                            "(default %(default)s)")
+        p.add_argument("--q-order", type=int, default=4, help="order of the Q filter (4)")
+        p.add_argument("--mu", type=float, default=1e-2, help="the learning's penalty (0.01)")
+        p.add_argument("--step", type=float, default=0.5, help="the learning's step (0.5)")
+        p.add_argument("--period", type=int, default=None,
+                       help="the period, for a time-invariant model")
+        p.add_argument("--json", action="store_true", help="end with one JSON line of the radii")
+    elif name == "export":
+        p.add_argument("ctrl", help="a controller file written by `design`")
+        p.add_argument("--format", choices=("c", "json", "csv"), required=True)
+        p.add_argument("--out", required=True, help="the folder to write into")
+    elif name == "learn":
+        p.add_argument("model", help="the periodic model file")
+        p.add_argument("--log", required=True, help="the trial: a raw log, one input held")
+        p.add_argument("--reference", required=True, help="the reference table")
+        p.add_argument("--band", type=int, default=None, help="learn in harmonics 0..H only")
+        p.add_argument("--bounds", type=bounds, default=None, help="LO,HI: the input's limits")
+        p.add_argument("--mu", type=float, default=1e-2, help="penalty (0.01)")
+        p.add_argument("--step", type=float, default=0.5, help="step (0.5)")
+        p.add_argument("--margin", type=float, default=MARGIN, help="the verdict's margin")
+        p.add_argument("--out", required=True, help="the next input's table (point,input)")
+
+
+def _fit(args):
+    done = commands.fit(args.csv, args.period, args.order, args.delay, args.out, nb=args.nb,
+                        window=args.window, nominal=args.nominal, dt=args.dt, units=args.units,
+                        lti=args.lti, max_order=args.max_order, max_delay=args.max_delay)
+    model, N = done.model, args.period
+    print(f"log: {args.csv}, {done.samples} samples, {done.samples // N} periods of {N}")
+    print(f"nominal subtracted: {done.nominal_source}")
+    if done.choice is not None:
+        table = done.choice.table.assign(chosen=done.choice.table.chosen.map({True: "<--",
+                                                                              False: ""}))
+        for column in ("fit_pct", "fit_se", "worst_pct"):
+            table[column] = table[column].map(_percent)
+        print(f"structure chosen by {done.choice.rule}:")
+        print(table.to_string(index=False))
+        chosen = done.choice.table[done.choice.table.chosen].iloc[0]
+        print(f"chosen: order {done.choice.order}, nb {done.choice.nb}, delay "
+              f"{done.choice.delay} (free-run fit {chosen.fit_pct:.1f}% on held-out periods)")
+        tried = done.choice.table
+        if args.order == "auto" and done.choice.order == tried.order.max() > 1:
+            print(f"note: the chosen order is the largest tried ({done.choice.order}); "
+                  f"--max-order tries more")
+        if args.delay == "auto" and done.choice.delay == tried.delay.max() > 1:
+            print(f"note: the chosen delay is the largest tried ({done.choice.delay}); "
+                  f"--max-delay tries more")
+    kind = "time-invariant" if args.lti else f"periodic ({model.period} points)"
+    meta = (f", dt {model.dt:g} s" if model.dt else ", no sample time (--dt)") + (
+        f", units {model.units[0]} -> {model.units[1]}" if model.units else "")
+    print(f"{kind} ARX model, na {model.na}, nb {model.nb}, delay {model.delay}"
+          + ("" if args.lti else f", window {model.window}") + f"{meta}: wrote {done.path}")
+    return 0
+
+
+def _percent(value):
+    """A fit % as the candidates' table prints it: a diverged free run as "diverged", too few
+    periods for the candidate's parameters (or no spread) as "-"."""
+    if value != value:
+        return "-"
+    return "diverged" if value == -float("inf") else f"{value:.2f}"
+
+
+def _unit(model, index):
+    return f" {model.units[index]}" if getattr(model, "units", None) else ""
+
+
+def _nominal(args):
+    n = commands.nominal(args.csv, args.period, args.out)
+    print(f"nominal of {args.csv}: {n.period} points, the periodic mean over {n.periods} periods; "
+          f"largest standard error: input {n.input_se.max():.3g}, output {n.output_se.max():.3g}"
+          f": wrote {args.out}")
+    return 0
+
+
+def _validate(args):
+    result, source = commands.validate(args.model, args.csv, nominal=args.nominal,
+                                       period=args.period)
+    unit = _unit(commands.load_model(args.model), 1)
+    points = result.per_point["free_run_fit_pct"]
+    print(f"model {args.model} on {args.csv} ({result.samples} samples scored; nominal "
+          f"subtracted: {source})")
+    print(f"one-step prediction: RMS error {result.one_step_rms:.4g}{unit}, fit "
+          f"{result.one_step_fit_pct:.1f}%")
+    print(f"free run:            RMS error {result.free_run_rms:.4g}{unit}, fit "
+          f"{result.free_run_fit_pct:.1f}%")
+    print(f"free-run fit by point: from {points.min():.1f}% (point {int(points.idxmin())}) to "
+          f"{points.max():.1f}% (point {int(points.idxmax())})")
+    if args.json:
+        print(json.dumps(result.as_dict()))
+    return 0
+
+
+def _design(args):
+    done = commands.design(args.model, args.reference, args.out, nominal=args.nominal,
+                           q_order=args.q_order, plant=args.plant, margin=args.margin,
+                           law=args.law, band=args.band, mu=args.mu, step=args.step)
+    print(f"design: {args.law} law on {args.model} (nominal: {done.nominal_source})")
+    for radius in done.radii:
+        print("  " + radius.text())
+    if args.law == "repetitive":
+        settled = "settled" if done.details["feedforward_converged"] else "did not settle"
+        print(f"  feedforward: {settled} in {done.details['feedforward_cycles']} periods on the "
+              f"model")
+    if not done.accepted:
+        print(f"refused: {done.reason}; nothing written")
+        return 1
+    print(f"wrote {done.path}")
+    return 0
+
+
+def _check(args):
+    radii = commands.check(args.model, plants=args.plant or (), band=args.band,
+                           margin=args.margin, q_order=args.q_order, mu=args.mu, step=args.step,
+                           period=args.period)
+    for radius in radii:
+        print(radius.text())
+    ok = all(r.verdict == "stable" for r in radii)
+    print("every radius is below 1 by the margin" if ok else
+          "not every radius is below 1 by the margin: do not run these designs as they are")
+    print("(a radius on a model is not a proof on the machine: check on models fitted on other "
+          "logs too, --plant)")
+    if args.json:
+        print(json.dumps({"margin": args.margin, "all_stable": ok,
+                          "radii": [r.as_dict() for r in radii]}))
+    return 0 if ok else 1
+
+
+def _export(args):
+    paths = commands.export(args.ctrl, args.format, args.out)
+    print(f"exported {args.ctrl} as {args.format}: " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def _learn(args):
+    done = commands.learn(args.model, args.log, args.reference, args.out, band=args.band,
+                          bounds=args.bounds, mu=args.mu, step=args.step, margin=args.margin)
+    print(f"trial {args.log}: {done.periods} periods, RMS error {done.trial_rms:.4g} (the RMS "
+          f"of the error averaged over the periods after the first)")
+    print("  " + done.radius.text())
+    print(f"next input: the model predicts an RMS error of {done.predicted_rms:.4g}: wrote "
+          f"{done.path}")
+    return 0
+
+
+RUNS = {"nominal": _nominal, "fit": _fit, "validate": _validate, "design": _design,
+        "check": _check, "export": _export, "learn": _learn}

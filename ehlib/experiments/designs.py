@@ -1,0 +1,260 @@
+"""The named designs of the successive iteration: one fixed set of settings each, for every seed.
+
+A design says how one iteration turns the identification about the nominal trajectories into a
+new input (Sections 5-7), by one of two methods, each a strategy object of
+:mod:`ehlib.experiments.methods` that checks the settings it reads and runs the iteration's step
+(a design names it, ``method="repetitive"``, or holds it):
+
+* ``"repetitive"`` -- the paper: the gain-scheduled periodic repetitive controller of eq. (15)
+  runs online on the rig with the feedforward found by simulating it offline on the identified
+  model, for the perturbed reference ``s (r - x_nom)`` at each scaling s tried; the best run on
+  the rig is the iteration's result.
+* ``"learning"`` -- beyond the paper (:mod:`ehlib.learning`): the identified model gives only the
+  learning direction, through its lifted one-period operator; the input is learnt from the error
+  the rig measures, trial by trial, with the norm-optimal update.
+
+``paper-selected`` is the paper's method with the one choice the paper leaves open made from data
+in every iteration: the structure of the models (order 2-18, window 0 or 3, output or input
+scheduling of eq. 15) chosen by what each candidate's controller and feedforward do on the models
+identified from the independent validation run (:mod:`ehlib.selection`, where the rule and the
+measurements behind it are). On seeds 0-9 (seeds 0-7 are the book's seed study) its median error
+after two iterations was 0.53 of the nominal RMS and 0.57 of the maximum, iteration 1 accepted on
+9 of 10; on fresh seeds 1000-1009, never used for a choice, 0.52 and 0.57, iteration 1 accepted
+on 10 of 10. Baseline and two iterations take 1.9
+times as long as the fixed-order design's (``benchmarks/iteration_speed.py``).
+
+``model`` is the model the controller or the learning direction comes from, also a strategy of
+:mod:`ehlib.experiments.methods`: ``"periodic"`` (the paper's linear periodic model, gain
+scheduled), ``"lti"`` (a time-invariant model re-identified on the same perturbation data) or
+``"averaged"`` (the periodic model averaged over the period).
+
+The settings are chosen once, for all seeds and rig variants, and not tuned per seed. The
+learning design's, with their reasons:
+
+* order 2 periodic models fitted on a window of +-3 points (eq. 13 with pooled neighbours): the
+  model of the low-order repetitive design; order 18 point by point is over-fitted on 100 cycles
+  (its repetitive loop, stable on its own model, is unstable on a model from an independent run);
+  as a learning direction orders 4-18 wandered off or diverged on the rig;
+* ``mu = 1e-2``: 1e-3 diverged on some seeds, 3e-2 learnt too slowly in the low-gain directions
+  at cam harmonics 6-9, where the baseline's error lies;
+* ``rho = 0``: an input penalty (1e-3, 3e-3 tried) bounds the input but leaves the error of the
+  low-gain directions, which is most of it;
+* steps falling from 0.5 to 0.1 over 90 trials of 3 periods in the first iteration: fast far from
+  the floor, averaging the noise near it (:func:`ehlib.learning.step_schedule`); from the second
+  on, which start near the floor, steps from 0.3 to 0.05 over 50 trials of 6 periods (5 averaged),
+  as the paper refines its excitation from 300 to 100 µm: with the first plan the repeatable
+  error left after six iterations exceeded 1.2 times the non-repeatable one on 2 of 6 seeds, with
+  this one on none of 12;
+* ``online = 0.6``, ``online_forget = 0.9`` (:class:`ehlib.learning.OnlineLearning`): the
+  result runs with a loop that learns from the last revolution, through the same gain. The rig's
+  non-repeatable error at the nose is correlated 0.74-0.78 from one revolution to the next (its
+  supply drifts slowly), so the loop follows part of it. On seeds 0-9 the median error after
+  two iterations, as a share of the nominal (measured before the learning band), went from
+  0.38 (RMS) / 0.46 (max) without it to
+  0.33 / 0.42 with gain 0.3, 0.31 / 0.40 with 0.6 and 0.30 / 0.39 with 0.9 (corrections half
+  as large again); forget 0.8 and 0.97 did no differently. Where the loop makes the result worse
+  beyond the noise (a valve on its stop winds it up: the ``saturating`` rig), the fixed input is
+  evaluated instead;
+* ``band = 20`` (:data:`LEARNING_BAND`): the input is learnt in cam harmonics 0-20 only (up to
+  200 Hz; :func:`ehlib.learning.harmonic_basis`), by the learning law and its online loop. The
+  ILC literature's robustness filter, made exact as a basis (basis-function ILC): what the
+  learning put above the band did not lower the error and is noise and model error fed back,
+  and with the band the convergence check on the validation model certifies the whole learnt
+  input (:func:`ehlib.learning.certificate`). Chosen on seeds 0-9 (``scripts/band_study.py``,
+  ``data/band_study.csv``, chapter 8's trade-off figure) among harmonics 0-9, 0-12, 0-15, 0-20,
+  0-30 and no band: 0-20 gave the lowest median error after two iterations, RMS and maximum.
+  Cutting at harmonic 9 leaves the neighbourhood of the oil-column mode (95-125 Hz), where the
+  learnt input does work, unlearnt;
+* ``select="best"``: the iteration's input is the trial input with the lowest running-median
+  error, not the last one, which guards against a learning that wanders off late;
+* results evaluated over 100 revolutions, against the nominal measured afresh over 100
+  (:func:`ehlib.evaluation.accept`, batch means of 10); an accepted result is measured again over
+  120 for the table (a drift of the supply can last a second, so a short window can be an unlucky
+  one). With 60 and 40 revolutions the noise margins were so wide that a mediocre first result
+  stayed in force on 2 of 12 seeds for six iterations;
+
+The study behind them (seeds 0-19, the as-built rig) is summarised in the book's chapter 8.
+Use :func:`design` to look a design up and ``dataclasses.replace`` to study a variation.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .methods import METHODS, MODELS
+
+#: The candidate structures ``(order, window, scheduling)`` of a design that chooses its structure
+#: by control (:mod:`ehlib.experiments.structure_by_control`): orders 2-18, the paper's
+#: point-by-point fit (window 0) and pooled neighbours (window 3), both scheduling conventions of
+#: eq. (15).
+CANDIDATES = tuple((order, window, scheduling) for order in (2, 4, 8, 12, 18)
+                   for window in (0, 3) for scheduling in ("output", "input"))
+
+
+@dataclass(frozen=True)
+class Design:
+    """The settings of one design (module docstring); all lengths in periods or samples."""
+
+    name: str
+    summary: str
+    method: object                   # a method of ehlib.experiments.methods, or its name:
+    #                                  "repetitive" (eq. 15, the paper) or "learning" (beyond)
+    model: object = "periodic"       # a model of ehlib.experiments.methods, or its name:
+    #                                  "periodic", "lti" or "averaged"
+    order: int = 2                   # na of the ARX models (and nb unless given)
+    nb: int | None = None
+    window: int = 0                  # pooled neighbouring points in eq. (13), 0 = the paper
+    scheduling: str = "output"       # eq. (15)'s convention (ehlib.repetitive), repetitive method
+    # the structure chosen from data in every iteration among these (order, window, scheduling)
+    # triples (ehlib.selection); empty: the fixed order, window and scheduling above
+    candidates: tuple = ()
+    excitations: tuple = (300e-6, 100e-6)   # perturbation amplitude of iteration 1, 2 (and later)
+    m_cycle: int = 100               # identification cycles (paper: 100)
+    validation_cycles: int = 40      # cycles of the independent validation run
+    nominal_cycles: int = 100        # periods the nominal is measured over (x_nom, the check)
+    evaluation_cycles: int = 100     # periods an iteration's result is evaluated over (decision)
+    report_cycles: int = 120         # periods an accepted result is measured over for Table 1
+    # repetitive method
+    scalings: tuple = (0.25, 0.5, 0.75, 1.0)
+    cycles: int = 150                # online cycles per scaling
+    # learning method
+    mu: float = 1e-2                 # penalty on the input change, relative to ||G||^2
+    rho: float = 0.0                 # penalty on the input deviation, relative to ||G||^2
+    # per iteration (the last entry for later ones), as the excitation amplitudes are:
+    steps: tuple = ((0.5, 0.1), (0.3, 0.05))   # step size at the first and last trial (linear)
+    trials: tuple = (90, 50)         # updates
+    hold: tuple = (3, 6)             # periods each input is held; the first is not averaged
+    select: str = "best"             # the iteration's input: the "best" trial or the "last" update
+    online: float = 0.0              # gain of the online loop run with the result (0: none)
+    online_forget: float = 0.9       # its factor on the previous correction
+    # the learning band: the highest cam harmonic the input is learnt in (None: every one),
+    # for the learning law and its online loop (ehlib.learning.harmonic_basis)
+    band: int | None = None
+
+    def __post_init__(self):
+        # per-iteration settings may be given as one value for every iteration
+        for name in ("excitations", "scalings", "trials", "hold"):
+            value = getattr(self, name)
+            if np.isscalar(value):
+                object.__setattr__(self, name, (value,))
+        if len(self.steps) == 2 and all(np.isscalar(v) for v in self.steps):
+            object.__setattr__(self, "steps", (tuple(self.steps),))
+        for name, known in (("method", METHODS), ("model", MODELS)):
+            value = getattr(self, name)
+            if isinstance(value, str):
+                if value not in known:
+                    raise ValueError(f"{name}: expected {_either(known)}, got {value!r}")
+                object.__setattr__(self, name, known[value])
+            elif value not in known.values():
+                raise ValueError(f"{name}: expected {_either(known)}, got {value!r}")
+        _positive_ints(self, "order", "window", minimum=0)
+        if self.scheduling not in ("output", "input"):
+            raise ValueError(f"scheduling: expected 'output' or 'input', got {self.scheduling!r}")
+        if self.candidates:
+            if not self.method.chooses_structure:
+                raise ValueError(f"candidates: the structure is chosen for the repetitive method "
+                                 f"only (ehlib.experiments.structure_by_control), not for "
+                                 f"{self.method.name}")
+            ok = all(len(c) == 3 and int(c[0]) == c[0] and c[0] >= 1 and int(c[1]) == c[1]
+                     and c[1] >= 0 and c[2] in ("output", "input") for c in self.candidates)
+            if not ok:
+                raise ValueError("candidates: expected (order >= 1, window >= 0, 'output' or "
+                                 f"'input') triples, got {self.candidates!r}")
+        _positive_ints(self, "order", "m_cycle", "validation_cycles", "evaluation_cycles",
+                       "report_cycles", "nominal_cycles")
+        if self.nb is not None:
+            _positive_ints(self, "nb", minimum=0)
+        if not self.excitations or not all(np.isfinite(a) and a > 0 for a in self.excitations):
+            raise ValueError(f"excitations: expected positive amplitudes (m), got {self.excitations}")
+        self.method.check(self)
+
+    def excitation(self, k):
+        """Perturbation amplitude of iteration k (1-based; the last value for later ones)."""
+        return _of_iteration(self.excitations, k)
+
+    def learning_plan(self, k):
+        """``(first step, last step, trials, hold)`` of iteration k (learning method)."""
+        first, last = _of_iteration(self.steps, k)
+        return first, last, int(_of_iteration(self.trials, k)), int(_of_iteration(self.hold, k))
+
+    @property
+    def nb_order(self):
+        return self.order if self.nb is None else self.nb
+
+
+def _either(names):
+    """``'a' or 'b'``, ``'a', 'b' or 'c'``: the names a setting may take, as a message says them."""
+    quoted = [repr(n) for n in names]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " or " + quoted[-1]
+
+
+def _positive_ints(design, *names, minimum=1):
+    for name in names:
+        value = getattr(design, name)
+        if isinstance(value, bool) or not np.isscalar(value) or int(value) != value \
+                or value < minimum:
+            raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+
+
+def _of_iteration(values, k):
+    if int(k) != k or k < 1:
+        raise ValueError(f"k: iterations count from 1, got {k}")
+    return values[min(int(k), len(values)) - 1]
+
+
+_LOW_ORDER = dict(order=2, window=3)
+#: The learning band of the headline design: cam harmonics 0-20 (up to 200 Hz), chosen on seeds
+#: 0-9 from data/band_study.csv (module docstring).
+LEARNING_BAND = 20
+_LEARNING = dict(online=0.6, band=LEARNING_BAND, **_LOW_ORDER)   # shared by its model ablations
+
+#: The designs by name. ``learning`` is the book's headline, ``paper`` the paper's own.
+DESIGNS = {d.name: d for d in (
+    Design("learning", "learning from the measured error in cam harmonics 0-20; periodic model "
+           "(order 2, window 3) as the learning direction, the result run with an online loop "
+           "from the last revolution (beyond the paper; the default)", "learning", **_LEARNING),
+    Design("paper", "the paper: order 18 periodic models (eq. 13), periodic repetitive control "
+           "(eq. 15) + offline feedforward, scalings 25-100% tried on the rig", "repetitive",
+           order=18, window=0),
+    Design("paper-selected", "the paper's method with its model chosen from data: periodic "
+           "models (eq. 13) and repetitive control (eq. 15) + offline feedforward, scalings tried "
+           "on the rig, the order, window and scheduling chosen in every iteration by the "
+           "design's error on models from the independent validation run (ehlib.selection)",
+           "repetitive", order=18, window=0, candidates=CANDIDATES),
+    Design("low-order-rc", "the paper's repetitive control (eq. 15) from order 2 periodic "
+           "models fitted on a window of +-3 points", "repetitive", **_LOW_ORDER),
+    Design("learning-fixed", "ablation: the learning design with its result held fixed (no "
+           "online loop)", "learning", band=LEARNING_BAND, **_LOW_ORDER),
+    Design("learning-lti", "ablation: learning with a time-invariant model re-identified about "
+           "each nominal", "learning", model="lti", **_LEARNING),
+    Design("learning-averaged", "ablation: learning with the periodic model averaged over the "
+           "period (no scheduling)", "learning", model="averaged", **_LEARNING),
+    Design("rc-lti", "ablation: repetitive control from a time-invariant model re-identified "
+           "about each nominal", "repetitive", model="lti", **_LOW_ORDER),
+    Design("rc-averaged", "ablation: repetitive control from the averaged periodic model",
+           "repetitive", model="averaged", **_LOW_ORDER),
+    Design("paper-lti", "ablation: the paper's design (order 18) with a time-invariant model "
+           "re-identified about each nominal instead of the periodic one", "repetitive",
+           model="lti", order=18, window=0),
+    Design("paper-averaged", "ablation: the paper's design (order 18) with the periodic model "
+           "averaged over the period (no scheduling)", "repetitive", model="averaged", order=18,
+           window=0),
+    Design("paper-selected-lti", "ablation: the paper's method with its structure chosen from "
+           "data, from time-invariant models re-identified about each nominal", "repetitive",
+           model="lti", order=18, window=0, candidates=CANDIDATES),
+    Design("paper-selected-averaged", "ablation: the paper's method with its structure chosen "
+           "from data, from the periodic models averaged over the period (no scheduling)",
+           "repetitive", model="averaged", order=18, window=0, candidates=CANDIDATES),
+)}
+
+DEFAULT = "learning"
+
+
+def design(name):
+    """The :class:`Design` of that name (a ``Design`` is returned as it is)."""
+    if isinstance(name, Design):
+        return name
+    if name not in DESIGNS:
+        raise ValueError(f"design: unknown {name!r}; known: {', '.join(DESIGNS)}")
+    return DESIGNS[name]

@@ -1,0 +1,323 @@
+"""The strategies a design is made of: how an iteration turns its models into a new input (the
+*method*), and which model the method works from (the *model*).
+
+A :class:`~ehlib.experiments.designs.Design` holds one of each, by name or as the object:
+
+* methods -- :data:`REPETITIVE` (the paper, Sections 5-7: the gain-scheduled periodic repetitive
+  controller of eq. (15) online with the feedforward found offline on the model, each scaling of
+  the perturbed reference tried on the rig, the best run kept) and :data:`LEARNING` (beyond the
+  paper: the model gives only the learning direction, the input is learnt trial by trial from the
+  error the rig measures). Each checks the design's settings it reads (:meth:`Repetitive.check`)
+  and runs the iteration's design step on the rig (:meth:`Repetitive.step`);
+* models -- :data:`PERIODIC` (the paper's linear periodic model, gain scheduled),
+  :data:`TIME_INVARIANT` (a time-invariant model re-identified on the same perturbation data) and
+  :data:`AVERAGED` (the periodic model averaged over the period). Each gives the model the
+  method uses from an identification (:meth:`PeriodicModel.of`) and fits the model of a
+  candidate structure for a design that chooses its structure (:meth:`PeriodicModel.fitter`).
+
+The step of a method fills in an :class:`~ehlib.experiments.iteration.Iteration` (its controller
+or law, radii, runs and its input); a failure on the rig is recorded there, never raised.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core import ident, learning, lifted, repetitive
+from ..core.evaluation import Evaluation, nan_metrics
+from ..rig.faults import RIG_FAULTS
+
+
+# --------------------------------------------------------------------------------------------
+# The methods
+
+
+@dataclass
+class ScaledRun:
+    """The periodic controller and feedforward run for one scaling s of the perturbed reference."""
+
+    scaling: float
+    r_delta: np.ndarray            # s * (r - x_nom), (N,)
+    feedforward: np.ndarray        # delta_in_ff from the offline simulation, (N,)
+    simulated_output: np.ndarray   # perturbed output of the offline simulation at convergence
+    simulated_metrics: dict        # e_delta on the model (tracking_metrics of its last cycle)
+    feedforward_cycles: int
+    feedforward_converged: bool
+    loop: repetitive.LoopResult    # the online run on the rig (deviation units); None if not run
+    perturbed_metrics: dict        # e_delta = r_delta - delta_x on the rig, last cycles
+    evaluation: Evaluation         # r - x_am on the rig, last cycles (None if not run)
+    failure: str = ""              # why the rig run was not made or stopped
+
+    @property
+    def diverged(self):
+        return bool(self.failure)
+
+    @property
+    def full_metrics(self):
+        """:math:`r - x_{am}` on the rig over the last cycles (NaN when the run failed)."""
+        return nan_metrics() if self.evaluation is None else self.evaluation.metrics
+
+    @property
+    def in_new(self):
+        return None if self.evaluation is None else self.evaluation.input
+
+    @property
+    def x_new(self):
+        return None if self.evaluation is None else self.evaluation.output
+
+
+def run_scaled(rig, iteration, scaling, cycles=150, average=10, settle_cycles=5):
+    """Run the iteration's repetitive controller and feedforward on the rig for one scaling s.
+
+    The feedforward comes from the offline simulation of the controller on its model
+    (:func:`ehlib.core.repetitive.feedforward`); when that simulation has not converged the
+    feedforward is not a steady state of the design and the run is not made. Otherwise the rig is
+    brought to the periodic steady state of the nominal input, then the feedforward and the online
+    repetitive controller are switched on for ``cycles`` periods. A run that drives the rig out of
+    its range is recorded with its reason, never raised.
+    """
+    data = iteration.data
+    r_delta = scaling * (iteration.reference - data.x_nom)
+    ff, ff_run = repetitive.feedforward(iteration.controller.model, r_delta,
+                                        controller=iteration.controller)
+    common = dict(scaling=float(scaling), r_delta=r_delta, feedforward=ff,
+                  simulated_output=ff_run.output[-1].copy(),
+                  simulated_metrics=repetitive.tracking_metrics(ff_run.error, 1),
+                  feedforward_cycles=ff_run.cycles_total, feedforward_converged=ff_run.converged)
+    if not ff_run.converged:
+        return ScaledRun(**common, loop=None, perturbed_metrics=nan_metrics(), evaluation=None,
+                         failure="the offline simulation for the feedforward did not converge")
+    rig.reset()
+    rig.advance(np.tile(data.in_nom, settle_cycles))
+    plant = repetitive.rig_deviation_plant(rig, data.in_nom, data.x_nom)
+    try:
+        loop = repetitive.run_repetitive(plant, iteration.controller, r_delta, cycles,
+                                         feedforward=ff)
+    except RIG_FAULTS as exc:
+        # the loop drove the rig out of its range: the design works on the model, not on the rig
+        return ScaledRun(**common, loop=None, perturbed_metrics=nan_metrics(), evaluation=None,
+                         failure=str(exc))
+    tail = slice(cycles - average, cycles)
+    x_am = data.x_nom + loop.output[tail]
+    evaluation = Evaluation(error=iteration.reference - x_am,
+                            input=data.in_nom + loop.input[tail].mean(axis=0),
+                            output=x_am.mean(axis=0))
+    return ScaledRun(**common, loop=loop,
+                     perturbed_metrics=repetitive.tracking_metrics(loop.error, average),
+                     evaluation=evaluation)
+
+
+class Repetitive:
+    """The paper's method: the repetitive controller of eq. (15), checked on the lifted system
+    (eq. 16), its feedforward from the offline simulation on the model, each scaling of the
+    perturbed reference run on the rig; the best run's input is the iteration's result."""
+
+    name = "repetitive"
+    #: Whether the method chooses its model structure by control (a design's ``candidates``).
+    chooses_structure = True
+
+    def __repr__(self):
+        return self.name
+
+    def check(self, design):
+        """Refuse settings of ``design`` this method cannot run (a ``ValueError`` naming one)."""
+        if not design.scalings or not all(np.isfinite(v) and v > 0 for v in design.scalings):
+            raise ValueError(f"scalings: expected positive scalings s, got {design.scalings}")
+        if int(design.cycles) != design.cycles or design.cycles < 20:
+            raise ValueError(f"cycles: expected an integer >= 20 (the last 20 are evaluated), "
+                             f"got {design.cycles}")
+
+    def step(self, it, rig, model, val_model):
+        """The design step: controller, lifted check (once), scaled runs, the best kept."""
+        d = it.design
+        it.controller = repetitive.RepetitiveController(model, scheduling=it.structure[2])
+        it.lifted = lifted.lifted_stability(it.controller)
+        it.spectral_radius = it.lifted.spectral_radius
+        it.validation_spectral_radius = lifted.lifted_stability(it.controller,
+                                                                plant=val_model).spectral_radius
+        if not it.lifted.stable:
+            it.failure = (f"unstable on its own model: lifted spectral radius "
+                          f"{it.spectral_radius:.4f} >= 1 (eq. 16); not run on the rig")
+            return
+        for s in d.scalings:
+            it.runs.append(run_scaled(rig, it, s, cycles=d.cycles, average=20))
+        if all(run.diverged for run in it.runs):
+            it.failure = "every scaling failed on the rig: " + it.runs[-1].failure
+            return
+        it.candidate_input = it.best.in_new
+
+    def scaling(self, it):
+        """The scaling s of the iteration's result (NaN when it has none)."""
+        return float("nan") if it.candidate is None else it.best.scaling
+
+    def scheduling(self, it):
+        """The scheduling convention of eq. (15) the iteration's controller used."""
+        return it.structure[2]
+
+
+class Learning:
+    """Beyond the paper: the identified model gives only the learning direction, through its
+    lifted one-period operator; the input is learnt from the error the rig measures, trial by
+    trial, with the norm-optimal update (:mod:`ehlib.core.learning`)."""
+
+    name = "learning"
+    chooses_structure = False
+
+    def __repr__(self):
+        return self.name
+
+    def check(self, design):
+        """Refuse settings of ``design`` this method cannot run (a ``ValueError`` naming one)."""
+        if design.select not in ("best", "last"):
+            raise ValueError(f"select: expected 'best' or 'last', got {design.select!r}")
+        if not (np.isfinite(design.mu) and design.mu > 0):
+            raise ValueError(f"mu: must be > 0, got {design.mu}")
+        if not (np.isfinite(design.rho) and design.rho >= 0):
+            raise ValueError(f"rho: must be >= 0, got {design.rho}")
+        if not design.steps or not all(len(p) == 2 and all(0 < s < 2 for s in p)
+                                       for p in design.steps):
+            raise ValueError(f"steps: expected (first, last) pairs in (0, 2), got {design.steps}")
+        if not (np.isfinite(design.online) and 0 <= design.online < 2):
+            raise ValueError(f"online: expected a gain in [0, 2) (0: no online loop), "
+                             f"got {design.online}")
+        if not (np.isfinite(design.online_forget) and 0 < design.online_forget <= 1):
+            raise ValueError(f"online_forget: expected a factor in (0, 1], "
+                             f"got {design.online_forget}")
+        if design.band is not None and (isinstance(design.band, bool) or int(design.band) !=
+                                        design.band or design.band < 0):
+            raise ValueError(f"band: expected the highest harmonic learnt, an integer >= 0, "
+                             f"or None, got {design.band!r}")
+        for name in ("trials", "hold"):
+            values = getattr(design, name)
+            if not values or not all(int(v) == v and v >= 1 for v in values):
+                raise ValueError(f"{name}: expected positive integers, got {values}")
+
+    def step(self, it, rig, model, val_model):
+        """The design step: G, the norm-optimal law, learning on the rig, the input chosen."""
+        d = it.design
+        data = it.data
+        first, last, trials, hold = d.learning_plan(it.index)
+        try:
+            G = learning.lifted_operator(model)
+        except ValueError as exc:              # the identified model has no periodic steady state
+            it.failure = f"no learning direction: {exc}"
+            return
+        basis = None if d.band is None else learning.harmonic_basis(G.shape[0], d.band)
+        it.law = learning.NormOptimalILC(G, mu=d.mu, step=first, rho=d.rho, basis=basis)
+        it.spectral_radius = it.law.spectral_radius()
+        try:
+            G_val = learning.lifted_operator(val_model)
+        except ValueError:                     # the validation model has none: no check
+            G_val = None
+        it.validation_spectral_radius = (float("nan") if G_val is None
+                                         else it.law.spectral_radius(G_val))
+        if d.online:
+            online = learning.OnlineLearning(it.law.gain, d.online, d.online_forget, basis=basis)
+            if G_val is not None:
+                it.online_validation_radius = online.spectral_radius(G_val)
+            # run online only where the loop is stable on the model from the independent run
+            if it.online_validation_radius < 1:
+                it.online = online
+        it.steps = learning.step_schedule(first, last, trials)
+        if G_val is not None:
+            # the noise of one trial's error: the nominal's non-repeatable RMS, not reduced for
+            # the averaging over the trial's periods (the drifting supply correlates them)
+            it.certificate = learning.certificate(
+                it.law, G_val, it.reference - data.x_nom, it.steps,
+                noise_rms=it.nominal_check.metrics["nonrepeatable_rms"])
+        rig.reset()
+        rig.advance(np.tile(data.in_nom, 5))
+        plant = repetitive.rig_deviation_plant(rig, data.in_nom, data.x_nom)
+        try:
+            it.learning = learning.run_learning(plant, it.law, it.reference - data.x_nom, trials,
+                                                hold=hold, steps=it.steps)
+        except RIG_FAULTS as exc:
+            it.failure = f"the learning drove the rig out of its range: {exc}"
+            return
+        if d.select == "best":
+            it.candidate_input = data.in_nom + it.learning.inputs[it.learning.best_trial()]
+        else:
+            it.candidate_input = data.in_nom + it.learning.final_input
+
+    def scaling(self, it):
+        """1: the learnt input is the whole correction (NaN when the iteration has none)."""
+        return float("nan") if it.candidate is None else 1.0
+
+    def scheduling(self, it):
+        """None: the learning law is not eq. (15)."""
+        return ""
+
+
+REPETITIVE = Repetitive()
+LEARNING = Learning()
+#: The methods by name.
+METHODS = {m.name: m for m in (REPETITIVE, LEARNING)}
+
+
+# --------------------------------------------------------------------------------------------
+# The models
+
+
+def _quiet_fit(data, fit):
+    du, dy = data.cycles(0, data.n_cycles)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ident.PoorExcitationWarning)
+        return fit(du, dy)
+
+
+class PeriodicModel:
+    """The paper's linear periodic model (eq. 13), each point's model scheduled along the period."""
+
+    name = "periodic"
+
+    def __repr__(self):
+        return self.name
+
+    def of(self, fit, period):
+        """The model the method works from, of an identification
+        (:class:`~ehlib.experiments.iteration.PeriodicIdentification`)."""
+        return fit.periodic
+
+    def fitter(self, data, delay):
+        """``fit(order, window)``: this kind of model of that structure identified from ``data``
+        (:func:`ehlib.experiments.structure_by_control.choose_by_control`)."""
+        return lambda order, window: _quiet_fit(data, lambda du, dy: ident.fit_periodic_arx(
+            du, dy, data.period, order, order, delay, window=window))
+
+
+class TimeInvariantModel(PeriodicModel):
+    """A time-invariant model (eq. 11) re-identified on the same perturbation data, the same at
+    every point."""
+
+    name = "lti"
+
+    def of(self, fit, period):
+        return ident.PeriodicARXModel.from_lti(fit.lti, period)
+
+    def fitter(self, data, delay):
+        return lambda order, window: ident.PeriodicARXModel.from_lti(
+            _quiet_fit(data, lambda du, dy: ident.fit_arx(du, dy, order, order, delay)),
+            data.period)
+
+
+class AveragedModel(PeriodicModel):
+    """The periodic model averaged over the period: re-identified, not scheduled."""
+
+    name = "averaged"
+
+    def of(self, fit, period):
+        return ident.PeriodicARXModel.from_lti(fit.periodic.mean_model(), period)
+
+    def fitter(self, data, delay):
+        periodic = super().fitter(data, delay)
+        return lambda order, window: ident.PeriodicARXModel.from_lti(
+            periodic(order, window).mean_model(), data.period)
+
+
+PERIODIC = PeriodicModel()
+TIME_INVARIANT = TimeInvariantModel()
+AVERAGED = AveragedModel()
+#: The models by name.
+MODELS = {m.name: m for m in (PERIODIC, TIME_INVARIANT, AVERAGED)}

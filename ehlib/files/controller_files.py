@@ -1,0 +1,313 @@
+"""A designed controller as a file: what ``python -m ehlib design`` writes and ``export`` and
+:func:`ehlib.target.load_controller` read.
+
+Two laws, both run once a sample from point 0 of the period:
+
+* ``repetitive``: the repetitive controller of eq. (15) with its feedforward, the command of the
+  sample k at the point j = k mod N being ``in_nom[j] + ff[j] + u_rep(k)``; ``u_rep`` from the
+  weights ``W`` (one row a phase) and the Q filter of order ``q_order``, from the error
+  ``e = r - y`` of the measured output (the reference ``r`` in the output's units);
+* ``learning``: a fixed input, ``in_nom[j] + ff[j]``, learnt between trials
+  (``python -m ehlib learn`` writes the next one); the measured output is not used online.
+
+The file is a JSON object::
+
+    {"format": "ehlib-controller", "version": 1, "law": "repetitive" | "learning",
+     "period": N, "dt": s or null, "units": [input, output] or null,
+     "q_order": q, "L": d + nb, "tables": {"nominal_input": [N], "nominal_output": [N],
+     "reference": [N], "feedforward": [N], "weights": [[...] N rows] (repetitive)},
+     "radii": [...the checks it passed...], "margin": m, "settings": {...}, "source": {...},
+     "checksum": "sha256:..."}
+
+Every table is held as a real-time target holds it (:func:`ehlib.core.fixed_point.quantised`: fixed point
+with :data:`ehlib.target.TABLE_BITS` fractional bits below its full scale), which is what makes
+the integer tables of :mod:`ehlib.export` exact; a file whose tables are not on their grid (edited
+by hand) is refused, as is every field of the wrong type or range, naming the file and the field.
+The ``checksum`` (SHA-256 of the rest of the file, :func:`checksum`) is checked last: a file
+whose fields are each well formed but edited after the design (its ``L`` against its weights,
+its recorded radii) is refused too, since no field alone can show that it no longer is the
+design that was checked.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import pathlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.checks import integer
+from ..core.fixed_point import quantised
+from ..core.repetitive import q_filter_taps
+
+FORMAT = "ehlib-controller"
+VERSION = 1
+LAWS = ("repetitive", "learning")
+TABLES = ("nominal_input", "nominal_output", "reference", "feedforward")
+
+
+class ControllerFileError(ValueError):
+    """A controller file that cannot be used; the message names the file and the field."""
+
+
+@dataclass
+class StoredController:
+    """A controller as its file holds it (module docstring).
+
+    Parameters
+    ----------
+    law : {"repetitive", "learning"}
+        The control law.
+    nominal_input, nominal_output, reference, feedforward : numpy.ndarray, shape (N,)
+        The tables of one period, each on its fixed-point grid.
+    W : numpy.ndarray, shape (N, width)
+        The weights of eq. (15) (:attr:`ehlib.repetitive.RepetitiveController.W`); (N, 0) for
+        the learning law.
+    L : int
+        The preview d + nb of the weights.
+    q_order : int
+        The order of the Q filter.
+    dt : float, optional
+        Sample time, s.
+    units : tuple of str, optional
+        ``(input unit, output unit)``.
+    radii : list of dict, optional
+        The checks the design passed (:meth:`ehlib.stability.Radius.as_dict`).
+    margin : float, optional
+        Their margin.
+    settings, source : dict, optional
+        The design's settings and what it was designed from.
+
+    Attributes
+    ----------
+    period : int
+        The period N, in samples.
+    width : int
+        Columns of ``W``.
+    q : numpy.ndarray
+        The Q filter's taps (:func:`ehlib.repetitive.q_filter_taps`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.controller_file import StoredController
+    >>> z = np.zeros(4)
+    >>> c = StoredController("learning", z, z, z, z, np.zeros((4, 0)), L=0, q_order=0)
+    >>> c.period, c.width
+    (4, 0)
+    """
+
+    law: str
+    nominal_input: np.ndarray
+    nominal_output: np.ndarray
+    reference: np.ndarray
+    feedforward: np.ndarray
+    W: np.ndarray
+    L: int
+    q_order: int
+    dt: float | None = None
+    units: tuple | None = None
+    radii: list = field(default_factory=list)
+    margin: float = 0.02
+    settings: dict = field(default_factory=dict)
+    source: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.law not in LAWS:
+            raise ValueError(f"law: expected 'repetitive' or 'learning', got {self.law!r}")
+        n = np.shape(self.nominal_input)[0] if np.ndim(self.nominal_input) == 1 else 0
+        if n < 1:
+            raise ValueError("nominal_input: expected one value a point of the period")
+        for name in TABLES:
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (n,) or not np.all(np.isfinite(value)):
+                raise ValueError(f"{name}: expected {n} finite values, got shape {value.shape}")
+            setattr(self, name, value)
+        W = np.asarray(self.W, dtype=float)
+        if W.ndim != 2 or W.shape[0] != n or not np.all(np.isfinite(W)):
+            raise ValueError(f"W: expected a finite ({n}, width) table, got shape {W.shape}")
+        if self.law == "repetitive" and W.shape[1] < 1:
+            raise ValueError("W: the repetitive law needs its weights")
+        self.W = W
+        self.L = integer("L", self.L, low=0)
+        self.q_order = integer("q_order", self.q_order, low=0)
+        if self.law == "repetitive" and n - self.L - self.q_order < 1:
+            raise ValueError(f"L: {self.L} plus the Q filter's reach {self.q_order} leaves no "
+                             f"causal horizon within the period {n}")
+
+    @property
+    def period(self):
+        return self.nominal_input.size
+
+    @property
+    def width(self):
+        return self.W.shape[1]
+
+    @property
+    def q(self):
+        return q_filter_taps(self.q_order)
+
+
+def _floats(values):
+    arr = np.asarray(values, dtype=float)
+    return [float(v) for v in arr] if arr.ndim == 1 else [_floats(row) for row in arr]
+
+
+def checksum(data):
+    """``"sha256:<hex>"`` of a controller file's content ``data`` (a dict) without its
+    ``checksum`` field: the SHA-256 of its JSON with sorted keys (floats as JSON writes them,
+    which reads back to the same numbers)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"data: expected a dict, got {type(data).__name__}")
+    body = {k: v for k, v in data.items() if k != "checksum"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return "sha256:" + hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def controller_to_dict(ctrl):
+    """The file's content for ``ctrl`` (a :class:`StoredController`) as a dict, with its
+    :func:`checksum`."""
+    if not isinstance(ctrl, StoredController):
+        raise ValueError(f"ctrl: expected a StoredController, got {type(ctrl).__name__}")
+    tables = {name: _floats(getattr(ctrl, name)) for name in TABLES}
+    tables["weights"] = _floats(ctrl.W)
+    data = {"format": FORMAT, "version": VERSION, "law": ctrl.law, "period": ctrl.period,
+            "dt": ctrl.dt, "units": None if ctrl.units is None else list(ctrl.units),
+            "q_order": ctrl.q_order, "L": ctrl.L, "tables": tables, "radii": list(ctrl.radii),
+            "margin": ctrl.margin, "settings": dict(ctrl.settings), "source": dict(ctrl.source)}
+    data["checksum"] = checksum(data)
+    return data
+
+
+def save_controller(ctrl, path):
+    """Write ``ctrl`` to ``path`` (JSON; the folder is made if it is missing).
+
+    Parameters
+    ----------
+    ctrl : StoredController
+        The controller.
+    path : str or pathlib.Path
+        The file.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ValueError
+        ``ctrl`` of another type.
+    """
+    data = controller_to_dict(ctrl)
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=1) + "\n")
+    return path
+
+
+def _table(tables, name, shape, source):
+    values = tables.get(name)
+    if values is None:
+        raise ControllerFileError(f"{source}: tables.{name}: missing")
+    try:
+        arr = np.array(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ControllerFileError(f"{source}: tables.{name}: expected numbers") from None
+    if any(isinstance(v, (bool, str)) for v in np.ravel(np.array(values, dtype=object))):
+        raise ControllerFileError(f"{source}: tables.{name}: expected numbers")
+    if arr.shape != shape:
+        raise ControllerFileError(f"{source}: tables.{name}: expected shape {shape}, got "
+                                  f"{arr.shape}")
+    bad = np.argwhere(~np.isfinite(arr))
+    if bad.size:
+        raise ControllerFileError(f"{source}: tables.{name}, point {bad[0][0]}: not finite")
+    if not np.array_equal(quantised(arr), arr):
+        raise ControllerFileError(f"{source}: tables.{name}: not on its fixed-point grid "
+                                  f"(ehlib.core.fixed_point.quantised): edited by hand? design it again")
+    return arr
+
+
+def load_controller_file(path):
+    """The :class:`StoredController` of a file written by :func:`save_controller`, checked.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The controller file.
+
+    Returns
+    -------
+    StoredController
+
+    Raises
+    ------
+    ControllerFileError
+        (a ``ValueError``) naming the file and the field: a missing file, not JSON, not a
+        controller, a newer version, a field of the wrong type, range or shape, a table that is
+        not finite or not on its fixed-point grid, a checksum that does not match (the file was
+        changed after the design wrote it).
+    """
+    path = pathlib.Path(path)
+    source = str(path)
+    if not path.is_file():
+        raise ControllerFileError(f"path: no controller file at {source}")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ControllerFileError(f"{source}: not a controller file (not JSON: {exc})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ControllerFileError(f"{source}: not an ehlib controller file (no \"format\": "
+                                  f"\"{FORMAT}\"; a model file? design a controller from it)")
+    try:
+        version = integer("version", data.get("version"), low=1)
+        if version > VERSION:
+            raise ValueError(f"version: {version} is newer than this ehlib reads ({VERSION})")
+        period = integer("period", data.get("period"), low=1)
+        L = integer("L", data.get("L"), low=0)
+        q_order = integer("q_order", data.get("q_order"), low=0)
+    except ValueError as exc:
+        raise ControllerFileError(f"{source}: {exc}") from None
+    law = data.get("law")
+    if law not in LAWS:
+        raise ControllerFileError(f"{source}: law: expected 'repetitive' or 'learning', got "
+                                  f"{law!r}")
+    dt, units = data.get("dt"), data.get("units")
+    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float))
+                           or not math.isfinite(dt) or dt <= 0):
+        raise ControllerFileError(f"{source}: dt: must be a positive sample time in s, got "
+                                  f"{dt!r}")
+    if units is not None and (not isinstance(units, list) or len(units) != 2
+                              or not all(isinstance(u, str) and u for u in units)):
+        raise ControllerFileError(f"{source}: units: expected [input unit, output unit]")
+    tables = data.get("tables")
+    if not isinstance(tables, dict):
+        raise ControllerFileError(f"{source}: tables: missing")
+    arrays = {name: _table(tables, name, (period,), source) for name in TABLES}
+    weights = tables.get("weights")
+    width = len(weights[0]) if isinstance(weights, list) and weights and \
+        isinstance(weights[0], list) else 0
+    W = _table(tables, "weights", (period, width), source) if width else np.zeros((period, 0))
+    try:
+        ctrl = StoredController(law=law, W=W, L=L, q_order=q_order,
+                                dt=None if dt is None else float(dt),
+                                units=None if units is None else tuple(units),
+                                radii=list(data.get("radii", [])),
+                                margin=float(data.get("margin", 0.02)),
+                                settings=dict(data.get("settings", {})),
+                                source=dict(data.get("source", {})), **arrays)
+    except ValueError as exc:
+        raise ControllerFileError(f"{source}: {exc}") from None
+    try:
+        expected = checksum(data)
+    except ValueError as exc:                  # a NaN or infinity somewhere outside the tables
+        raise ControllerFileError(f"{source}: not as design wrote it ({exc})") from None
+    if data.get("checksum") != expected:
+        if "checksum" not in data:
+            raise ControllerFileError(f"{source}: checksum: missing (a file of an earlier ehlib, "
+                                      f"or edited by hand): design it again")
+        raise ControllerFileError(f"{source}: checksum: does not match: the file was changed "
+                                  f"after the design wrote it (edited by hand?); design it again")
+    return ctrl

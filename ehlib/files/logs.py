@@ -1,0 +1,311 @@
+"""Logs of a periodic machine as CSV, read with clear errors, and the models fitted on them.
+
+A log is a CSV file with a header row and the columns ``input`` and ``output`` (any order), and
+optionally ``sample``: one row a sample, whole periods, the first sample at point 0 of the period,
+in the machine's units (raw, or deviations about the nominal trajectories of eqs. 6-7:
+:mod:`ehlib.nominal` estimates the nominal of a raw log). :func:`read_log` checks it and says,
+with the line number, what is wrong:
+
+* the separator is ``,``, ``;`` or a tab (the header's decides; with ``;`` or a tab a decimal
+  comma is read too); a UTF-8 byte-order mark is accepted;
+* a blank line is refused: it is a dropped sample, and skipping it would move every later sample
+  one point along the period (blank lines at the very end are allowed); a short or long row, a
+  value that is not a finite number, a partial last period, a constant input are refused;
+* a ``sample`` column is checked for gaps. It may count the samples (``k``, ``k + 1``, ...) or the
+  points of the period (``0 .. N - 1``, then 0 again, as an encoder index does): then it must
+  start at 0, and a log whose counter returns to 0 after another number of points than the
+  period given is refused;
+* a log that repeats clearly better with another period than the one given is warned about
+  (:class:`PeriodWarning`): the share of each column's variance its periodic mean explains
+  (:func:`repeat_share`) is compared over the periods from N/2 to 2N.
+
+The reading rules of every table are those of :func:`ehlib.files.csv_tables.read_table`; a model
+is fitted on a log by :func:`ehlib.cli.commands.fit_log` (``python -m ehlib fit``).
+"""
+from __future__ import annotations
+
+import pathlib
+import warnings
+
+import numpy as np
+
+from ..core.checks import integer
+from .csv_tables import LogError, read_table
+
+COLUMNS = ("input", "output")
+#: A log "repeats better" with another period when the periodic mean there explains this much
+#: more of a column's variance (and at least :data:`REPEATS` of it).
+BETTER_SHARE = 0.25
+REPEATS = 0.5
+#: A divisor of the best period whose share is this close to the best's is reported instead.
+SAME_SHARE = 0.05
+
+
+class PeriodWarning(UserWarning):
+    """The log repeats clearly better with another period than the one given."""
+
+
+def repeat_share(x, period):
+    """The share of the variance of ``x`` that its periodic mean with ``period`` explains.
+
+    Over the whole periods of ``x`` (at least two): the variance of the periodic mean, repeated
+    over them, over the variance of ``x`` about its mean. Near 1 for a signal that repeats with
+    ``period``; near 1 / (periods) for one that does not repeat (noise, or the wrong period,
+    which averages the repeating part away).
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        The signal.
+    period : int
+        The period tried, in 1 .. n // 2.
+
+    Returns
+    -------
+    float
+        The share, in [0, 1]; 0 for a constant signal.
+
+    Raises
+    ------
+    ValueError
+        ``x`` not 1-D, or ``period`` not an integer in 1 .. n // 2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.logs import repeat_share
+    >>> x = np.sin(2 * np.pi * np.arange(2400) / 160)      # 15 periods of 160 samples
+    >>> round(repeat_share(x, 160), 6), round(repeat_share(x, 150), 2)
+    (1.0, 0.0)
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1:
+        raise ValueError(f"x: expected a 1-D array, got shape {x.shape}")
+    period = integer("period", period, low=1, high=max(x.size // 2, 1))
+    reps = x.size // period
+    part = x[:reps * period]
+    spread = part - part.mean()
+    total = float(np.sum(spread ** 2))
+    if total == 0:
+        return 0.0
+    mean = spread.reshape(reps, period).mean(axis=0)
+    return float(reps * np.sum(mean ** 2) / total)
+
+
+def best_period(x, period):
+    """``(period, its share, the share at the given period)``: the period from N/2 to 2N
+    (with at least three repetitions in ``x``) whose periodic mean explains most of the variance
+    of ``x`` (or its shortest divisor within :data:`SAME_SHARE` of it: a signal that repeats with
+    P repeats with 2P too), the check behind :class:`PeriodWarning`. Each share is
+    :func:`repeat_share` less what a signal that does not repeat reaches by chance with R
+    repetitions (1 / R), rescaled to [0, 1] (0: no better than chance)."""
+    x = np.asarray(x, dtype=float)
+    period = integer("period", period, low=1)
+
+    def adjusted(p):
+        reps = x.size // p
+        return max(0.0, (repeat_share(x, p) - 1 / reps) / (1 - 1 / reps))
+
+    trials = range(max(2, period // 2), min(2 * period, x.size // 3) + 1)
+    shares = {p: adjusted(p) for p in trials}
+    given = shares.get(period, adjusted(period) if 2 * period <= x.size else 0.0)
+    if not shares:
+        return period, given, given
+    best = max(shares, key=shares.get)
+    divisors = [best // m for m in range(2, best + 1) if best % m == 0 and best // m in shares
+                and shares[best // m] >= shares[best] - SAME_SHARE]
+    best = min(divisors, default=best)
+    return best, shares[best], given
+
+
+def _check_sample_column(path, sample, period):
+    """Gaps in the ``sample`` column, and a point counter that contradicts the period."""
+    if not np.all(sample == np.round(sample)):
+        k = int(np.flatnonzero(sample != np.round(sample))[0])
+        raise LogError(f"{path}, line {k + 2}: sample {sample[k]:g} is not a whole number")
+    step = np.diff(sample)
+    resets = np.flatnonzero(step < 0)
+    if resets.size == 0:                                      # a running count of the samples
+        gap = np.flatnonzero(step != 1)
+        if gap.size:
+            k = int(gap[0]) + 1
+            lost = "a repeated sample" if step[k - 1] == 0 else f"{step[k - 1] - 1:g} missing"
+            raise LogError(f"{path}, line {k + 2}: sample {sample[k]:g} follows sample "
+                           f"{sample[k - 1]:g}: {lost}")
+        return
+    # a counter of the points of the period: 0 .. P - 1, then 0 again
+    if sample[0] != 0:
+        raise LogError(f"{path}, line 2: the sample column counts the points of the period "
+                       f"(it returns to 0) and starts at point {sample[0]:g}: a log starts at "
+                       f"point 0")
+    points = int(sample[resets[0]]) + 1
+    if points != period:
+        raise LogError(f"{path}, line {int(resets[0]) + 3}: the sample column counts {points} "
+                       f"points a period (it returns to 0 after {points - 1}), not the period "
+                       f"{period} (--period, or the model's)")
+    expected = np.arange(sample.size) % period
+    wrong = np.flatnonzero(sample != expected)
+    if wrong.size:
+        k = int(wrong[0])
+        raise LogError(f"{path}, line {k + 2}: point {sample[k]:g} follows point "
+                       f"{sample[k - 1]:g}: a sample is missing or repeated")
+
+
+def read_log(path, period, excited=True):
+    r"""``(u, y)`` of a CSV log of whole periods (the rules of the module docstring).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV log.
+    period : int
+        Samples a period, N.
+    excited : bool, optional
+        Refuse a constant input (default True: a log to fit a model on; a learning trial may
+        hold any input).
+
+    Returns
+    -------
+    u, y : numpy.ndarray
+        Input and output, whole periods.
+
+    Raises
+    ------
+    LogError
+        A bad log, with the file and line in the message: a missing or empty file, a header
+        without ``input`` and ``output`` (or with a column other than ``sample``), a blank line,
+        a short or long row, a value that is not a finite number (NaN included), a gap in the
+        ``sample`` column or a point counter that returns to 0 after another number of points
+        than ``period``, a partial last period, a constant input (with ``excited``).
+    ValueError
+        ``period`` not a positive integer.
+
+    Warns
+    -----
+    PeriodWarning
+        When a column repeats clearly better with another period (:func:`best_period`).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from ehlib import logs
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "log.csv").write_text("input,output\n1,0\n2,1\n1,0\n2,1\n")
+    >>> logs.read_log(folder / "log.csv", period=2)
+    (array([1., 2., 1., 2.]), array([0., 1., 0., 1.]))
+    """
+    period = integer("period", period, low=1)
+    table = read_table(path, required=COLUMNS, optional=("sample",))
+    if "sample" in table:
+        _check_sample_column(path, table["sample"], period)
+    u, y = table["input"], table["output"]
+    if u.size % period:
+        raise LogError(f"{path}: {u.size} samples are not whole periods of {period} (the "
+                       f"last period has {u.size % period} samples); a log must start at "
+                       f"point 0 and end with a whole period")
+    if excited and np.ptp(u) == 0:
+        raise LogError(f"{path}: the input is constant ({float(u[0])!r}): nothing excites the "
+                       f"model")
+    for name, x in (("input", u), ("output", y)):
+        better, share, given = best_period(x, period)
+        if share >= REPEATS and share - given >= BETTER_SHARE:
+            warnings.warn(f"{path}: the {name} repeats with a period of {better} samples "
+                          f"(its periodic mean explains {100 * share:.0f}% of its variance "
+                          f"beyond chance) and not with the {period} given "
+                          f"({100 * given:.0f}%): is the period right?", PeriodWarning,
+                          stacklevel=2)
+            break
+    return u, y
+
+
+def write_log(path, u, y):
+    """Write a log ``input,output`` of ``(u, y)`` (shortest round-trip floats; the folder made if
+    it is missing), as :func:`read_log` reads it; returns the path.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    u, y : array_like, shape (n,)
+        The input and output, finite.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    ValueError
+        ``u`` and ``y`` not two finite 1-D arrays of one length.
+    """
+    u, y = np.asarray(u, dtype=float), np.asarray(y, dtype=float)
+    if u.ndim != 1 or u.shape != y.shape or not (np.all(np.isfinite(u))
+                                                 and np.all(np.isfinite(y))):
+        raise ValueError(f"u, y: expected two finite 1-D arrays of one length, got {u.shape}, "
+                         f"{y.shape}")
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows = ["input,output"] + [f"{a!r},{b!r}" for a, b in zip(u.tolist(), y.tolist())]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def read_reference(path, period):
+    """The reference of one period from a CSV table with the column ``reference`` (and
+    optionally ``point``), one row a point, in the output's units.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The table.
+    period : int
+        N: the rows it must have.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        The reference.
+
+    Raises
+    ------
+    LogError
+        A bad table (:func:`read_table`), points out of order, or another number of rows.
+    """
+    return _one_period(path, "reference", period)
+
+
+def read_input_table(path, period):
+    """The input of one period from a CSV table with the column ``input`` (and optionally
+    ``point``): what ``python -m ehlib learn`` writes for the next trial.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The table.
+    period : int
+        N: the rows it must have.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        The input.
+
+    Raises
+    ------
+    LogError
+        A bad table, points out of order, or another number of rows.
+    """
+    return _one_period(path, "input", period)
+
+
+def _one_period(path, column, period):
+    period = integer("period", period, low=1)
+    table = read_table(path, required=(column,), optional=("point",))
+    values = table[column]
+    if "point" in table and not np.array_equal(table["point"], np.arange(values.size)):
+        k = int(np.flatnonzero(table["point"] != np.arange(values.size))[0])
+        raise LogError(f"{path}, line {k + 2}: point {table['point'][k]:g}: expected the points "
+                       f"0 .. {values.size - 1} in order")
+    if values.size != period:
+        raise LogError(f"{path}: {values.size} rows, not one a point of the period ({period})")
+    return values

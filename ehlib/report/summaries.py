@@ -1,0 +1,221 @@
+"""The committed studies read and summarised as the chapters show them.
+
+* :func:`read` -- a study's committed table (``data/<name>.csv``);
+* over seeds -- :func:`stage_summary` (Table 1 over seeds), :func:`remeasured` (the same input
+  measured twice), :func:`table1_side_by_side` (Table 1 of several reproductions beside the
+  paper's) and :func:`verdict_said` (an iteration's verdict as Table 1 says it);
+* the map of the paper's fixed-order design -- :func:`map_summary`, :func:`map_effects`;
+* the learning band -- :func:`band_per_seed`, :func:`band_summary`;
+* Table 1 under other BLAS kernels -- :func:`fp_spread_summary`.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..files import csv_tables
+from ..studies.kinds import ITERATIONS
+from . import paper
+from .prose import count
+from .tables import DASH, stage_label
+
+
+def read(name):
+    """A study's committed table, ``data/<name>.csv`` (``"seed_study"``, ``"baseline_study"``,
+    ``"variant_study"``, ...), as the chapters read it: an empty cell is NaN, nothing else is.
+    The folder is :data:`ehlib.files.csv_tables.DATA_DIR` as it is when called."""
+    path = csv_tables.DATA_DIR / f"{name}.csv"
+    if not path.is_file():
+        raise ValueError(f"name: no study {name!r} ({path} is missing)")
+    return csv_tables.read_frame(path)
+
+
+def remeasured(study):
+    """Two measurements of the same input, seed by seed: where an iteration's result was
+    accepted, Table 1's measurement of it (``reported_*``, over the design's report cycles) and
+    the next iteration's fresh measurement of the same input, now the nominal (``again_*``).
+    One row per (design, seed) that has both, µm."""
+    rows = []
+    for (design, seed), g in study.groupby(["design", "seed"], sort=False):
+        g = g.set_index("stage")
+        for k in range(1, ITERATIONS):
+            now, nxt = g.loc[f"iteration {k}"], g.loc[f"iteration {k + 1}"]
+            if str(now.accepted) == "True":
+                rows.append({"design": design, "seed": seed, "iteration": k,
+                             "reported_rms_um": now.rms_error_um, "again_rms_um": nxt.check_rms_um,
+                             "reported_max_um": now.max_error_um,
+                             "again_max_um": nxt.check_max_um})
+    return pd.DataFrame(rows)
+
+
+def map_effects(summary):
+    """How much each axis of the map moves it: for each of order, revolutions, excitation and
+    scheduling, the range (largest minus smallest) over the axis's levels of the median over
+    the other cells of the error share after two iterations (``rms_ratio``)."""
+    axes = ("order", "revolutions", "excitation_um", "scheduling", "noise")
+    return {a: float(summary.groupby(a).rms_ratio.median().max()
+                     - summary.groupby(a).rms_ratio.median().min()) for a in axes}
+
+
+def map_summary(table):
+    """One row per cell: the median over seeds of the error after two iterations as a share of
+    the nominal (``rms_ratio``, ``max_ratio``) and the share of the iterations' results that were
+    accepted (``accepted``), from :func:`order_map`'s rows."""
+    keys = ["noise", "scheduling", "order", "revolutions", "excitation_um"]
+    wide = table.pivot_table(index=keys + ["seed"], columns="stage",
+                             values=["rms_error_um", "max_error_um"])
+    last = f"iteration {ITERATIONS}"
+    ratios = pd.DataFrame({
+        "rms_ratio": wide[("rms_error_um", last)] / wide[("rms_error_um", "nominal")],
+        "max_ratio": wide[("max_error_um", last)] / wide[("max_error_um", "nominal")]})
+    out = ratios.groupby(level=keys, sort=False).median()
+    results = table[table.stage != "nominal"]
+    out["accepted"] = results.groupby(keys, sort=False)["accepted"].apply(
+        lambda a: float(np.mean([v in (True, "True") for v in a])))
+    return out.reset_index()
+
+
+def band_per_seed(table):
+    """One row per (band, seed) of :func:`band_study`'s rows: the error after two iterations as
+    a share of the nominal (``rms_ratio``, ``max_ratio``), whether the first iteration's result
+    was accepted (``improved``), and the final input's spectrum, peak and spool travel (the
+    ``input_*`` and ``spool_peak`` columns of :func:`band_job`, of the last stage)."""
+    last = f"iteration {ITERATIONS}"
+    spectral = [c for c in table.columns if c.startswith("input_") or c == "spool_peak"]
+    rows = []
+    for (band, seed), group in table.groupby(["band", "seed"], sort=False):
+        stage = group.groupby("stage")[["rms_error_um", "max_error_um"] + spectral].mean()
+        first = group[group.stage == "iteration 1"]["accepted"]
+        row = {"band": band, "seed": seed,
+               "rms_ratio": float(stage.loc[last, "rms_error_um"]
+                                  / stage.loc["nominal", "rms_error_um"]),
+               "max_ratio": float(stage.loc[last, "max_error_um"]
+                                  / stage.loc["nominal", "max_error_um"]),
+               "improved": bool(any(v in (True, "True") for v in first))}
+        row.update({c: float(stage.loc[last, c]) for c in spectral})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+#: The spread over seeds that :func:`band_summary` gives beside each median: these quantiles.
+SPREAD = (0.25, 0.75)
+
+
+def band_summary(table):
+    """One row per band: the median over seeds of the error after two iterations as a share of
+    the nominal (``rms_ratio``, ``max_ratio``), the seeds whose first iteration was accepted
+    (``improved``, of ``seeds``), and the medians of the final input's spectrum, peak and spool
+    travel (:func:`band_per_seed`); beside each median its spread over the seeds, the quartiles
+    of :data:`SPREAD` (columns ``<name>_q25`` and ``<name>_q75``)."""
+    per_seed = band_per_seed(table)
+    values = [c for c in per_seed.columns if c not in ("band", "seed", "improved")]
+    out = []
+    for band, group in per_seed.groupby("band", sort=False):
+        median = {c: float(group[c].median()) for c in values}
+        row = {"band": band, "rms_ratio": median.pop("rms_ratio"),
+               "max_ratio": median.pop("max_ratio"), "improved": int(group["improved"].sum()),
+               "seeds": int(group.shape[0]), **median}
+        for q in SPREAD:
+            row.update({f"{c}_q{100 * q:.0f}": float(group[c].quantile(q)) for c in values})
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def fp_spread_summary(spread):
+    """How far the kernel sets moved Table 1 (``data/fp_spread.csv``), as the reproduction notes
+    state it: the seeds and the kernel sets, the largest spread (largest minus smallest value
+    over the kernel sets) of the baseline's figures and of the iterations' maximum and RMS
+    errors (µm), and in words how many verdicts and chosen structures differed."""
+    numbers = ["max_error_um", "rms_error_um", "candidate_max_um", "candidate_rms_um"]
+    by_cell = spread.groupby(["design", "stage", "seed"])
+    width = (by_cell[numbers].max() - by_cell[numbers].min()).groupby(["design", "stage"]).max()
+    iterations = width.drop(index="nominal", level="stage")
+    results = spread[spread.stage != "nominal"]
+    cells = results.groupby(["design", "stage", "seed"])
+    structure = (results.order.astype(str) + results.scheduling.fillna("").astype(str))
+    flips = int(cells.verdict.nunique().gt(1).sum())
+    moved = int(structure.groupby([results.design, results.stage, results.seed]).nunique()
+                .gt(1).sum())
+    chose = results[results.design == "paper-selected"].groupby(["stage", "seed"]).ngroups
+    return {"fp_seeds": f"{spread.seed.min()}-{spread.seed.max()}",
+            "fp_core_count": int(spread.core_type.nunique()),
+            "fp_core_types": ", ".join(dict.fromkeys(spread.core_type)),
+            "fp_nominal_spread": float(width.xs("nominal", level="stage")[numbers[:2]].max().max()),
+            "fp_max_spread": float(iterations[["max_error_um", "candidate_max_um"]].max().max()),
+            "fp_rms_spread": float(iterations[["rms_error_um", "candidate_rms_um"]].max().max()),
+            "fp_flips": count(flips, cells.ngroups, "verdicts"),
+            "fp_structures": count(moved, max(chose, 1), "choices")}
+
+
+def verdict_said(verdict, accepted):
+    """An iteration's verdict as Table 1 says it: "accepted", "not accepted", or, within the
+    noise of its threshold, which way it fell with that said: "not accepted, within the noise".
+
+    >>> verdict_said("within the noise", False), verdict_said("accepted", True)
+    ('not accepted, within the noise', 'accepted')
+    """
+    if verdict not in ("accepted", "not accepted", "within the noise"):
+        raise ValueError(f"verdict: expected accepted, not accepted or within the noise, got "
+                         f"{verdict!r}")
+    if verdict != "within the noise":
+        return verdict
+    return f"{'accepted' if str(accepted) == 'True' else 'not accepted'}, within the noise"
+
+
+def table1_side_by_side(reproductions):
+    """Table 1 of several labelled reproductions beside the paper's, as text (µm, "max / RMS").
+
+    One column per label: the nominal in force after each stage and, for an iteration, its own
+    result (what was measured for the decision) and its verdict (accepted, not accepted, or
+    within the noise of the threshold, whichever way it fell); for the last label
+    also a column with the non-repeatable RMS of the nominal in force. A dash where there is none.
+    """
+    def pair(a, b):
+        return DASH if not (np.isfinite(a) and np.isfinite(b)) else f"{a:.0f} / {b:.0f}"
+
+    cases = {"nominal": "nominal 11.4 mm", "iteration 1": "after 1st", "iteration 2": "after 2nd"}
+    tables = {label: rep.table1().set_index("stage") for label, rep in reproductions.items()}
+    stages = max((t.index for t in tables.values()), key=len)
+    rows = []
+    for stage in stages:
+        case = cases.get(stage)
+        row = {"paper": pair(paper.value("max_error", case), paper.value("rms_error", case))
+               if case else DASH}
+        for k, (label, t) in enumerate(tables.items()):
+            if stage not in t.index:
+                row[label] = DASH
+                continue
+            r = t.loc[stage]
+            text = pair(r.max_error_um, r.rms_error_um)
+            if stage != "nominal":
+                text += (f" (result {pair(r.candidate_max_um, r.candidate_rms_um)}, "
+                         f"{verdict_said(r.verdict, r.accepted)})")
+            row[label] = text
+            if k == len(tables) - 1:
+                row[f"{label}: non-repeatable RMS"] = f"{r.nonrepeatable_rms_um:.0f}"
+        rows.append(dict(stage=stage, **row))
+    out = pd.DataFrame(rows).set_index("stage")
+    out.index = [stage_label(stage) for stage in out.index]
+    return out
+
+
+
+
+def stage_summary(stats, groups=("design",)):
+    """Table 1 over seeds, one row per group and stage: the median and range (min-max) of the
+    maximum and RMS error, the median non-repeatable RMS, and how many results were accepted.
+
+    ``stats`` has the columns of :meth:`Reproduction.table1` and the ``groups`` columns (from
+    :func:`reproduce_many`); rows are labelled "group, ..., stage" (µm, as text where a range).
+    """
+    rows = {}
+    for key, g in stats.groupby(list(groups) + ["stage"], sort=False):
+        stage = key[-1]
+        rows[", ".join(str(k) for k in key)] = {
+            "max: median (µm)": g["max_error_um"].median(),
+            "max: range (µm)": f'{g["max_error_um"].min():.0f}-{g["max_error_um"].max():.0f}',
+            "RMS: median (µm)": g["rms_error_um"].median(),
+            "RMS: range (µm)": f'{g["rms_error_um"].min():.0f}-{g["rms_error_um"].max():.0f}',
+            "non-repeatable RMS: median (µm)": g["nonrepeatable_rms_um"].median(),
+            "accepted": DASH if stage == "nominal" else f'{int(g["accepted"].sum())}/{len(g)}'}
+    return pd.DataFrame(rows).T

@@ -1,0 +1,354 @@
+"""Tables as a reader meets them: numbers rounded to what they mean, a dash where there is none.
+
+The chapters display these DataFrames (rendered as HTML tables in the book, as text in a
+terminal); nbval compares their text, so what a reader sees is what the code computed.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import pandas as pd
+
+from ..core.evaluation import EDGE
+from ..core.repetitive import learning_gain
+from .ledger import CLAIMS
+
+DASH = "–"
+
+
+def _text(value, decimals):
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return DASH
+    if isinstance(value, (int, float)) or hasattr(value, "dtype"):
+        number = float(value)
+        if math.isnan(number):
+            return DASH
+        return f"{number:.{decimals}f}" if decimals else f"{round(number):d}"
+    return str(value)
+
+
+def formatted(frame, decimals=0):
+    """A copy of ``frame`` with every cell as text: numbers rounded to ``decimals`` (an int, or
+    a dict column -> int, default 0 for columns not named), NaN as a dash, booleans as yes/no.
+
+    The index keeps its labels but loses its name, so the table has a single header row.
+    """
+    if not isinstance(frame, pd.DataFrame):
+        raise ValueError("frame: expected a pandas DataFrame")
+    out = pd.DataFrame(index=frame.index.copy())
+    for column in frame.columns:
+        d = decimals.get(column, 0) if isinstance(decimals, dict) else int(decimals)
+        out[column] = [_text(v, d) for v in frame[column]]
+    out.index.name = None
+    out.columns.name = None
+    return out
+
+
+#: Significant digits a glued float keeps: more than any precision the prose shows, fewer than
+#: the last digits that differ from one CPU's rounding to another's.
+GLUE_DIGITS = 6
+
+
+def glue_numbers(values, decimals=0):
+    """Glue each ``name: number`` of ``values`` for the chapter's prose and print them.
+
+    The prose shows them with ``{glue:text}`name:.Nf``` (myst-nb's glue); a float is glued with
+    :data:`GLUE_DIGITS` significant digits, not its full binary precision, so that the record
+    holds the number a reader sees rather than the rounding of one machine. The printed lines are
+    rounded to ``decimals`` (an int, or a dict name -> int). ``tests/book_reproduces.py`` compares
+    the glued values of a fresh execution at the precision the prose shows them. Needs myst-nb
+    (the book's environment).
+    """
+    from myst_nb import glue
+
+    for name, value in values.items():
+        d = decimals.get(name, 0) if isinstance(decimals, dict) else int(decimals)
+        if hasattr(value, "item"):                 # numpy scalar -> Python (plain-text repr)
+            value = value.item()
+        if isinstance(value, float) and math.isfinite(value):
+            value = float(f"{value:.{GLUE_DIGITS}g}")
+        glue(name, value, display=False)
+        print(f"{name} = {_text(value, d)}")
+
+
+def decision_sentence(iteration):
+    """An iteration's verdict as the prose states it, from its :class:`ehlib.evaluation.Decision`.
+
+    "was accepted: ..." or "was not accepted (reason)"; a decision within the noise of its
+    threshold (:attr:`~ehlib.evaluation.Decision.near_threshold`) is said to be so, with how it
+    fell, so that no sentence presents such a verdict as a finding.
+    """
+    d = iteration.decision
+    if d is None:
+        raise ValueError("iteration: it has no decision (it was not evaluated)")
+    if not math.isfinite(d.rms_change):
+        return f"was not accepted ({d.reason})"
+    # the figure that decided: the maximum when it alone is beyond its margin
+    by_max = (d.reason.startswith("maximum") or (d.reason == "worse beyond the noise"
+                                                 and d.rms_change <= d.margin))
+    figure, delta, margin = (("maximum", d.max_change, d.max_margin) if by_max else
+                             ("RMS", d.rms_change, d.margin))
+    change = (f"{figure} error {1e6 * abs(delta):.1f} µm {'lower' if delta < 0 else 'higher'} "
+              f"than the fresh measurement of the input in force, against a noise margin of "
+              f"{1e6 * margin:.1f} µm")
+    if d.near_threshold:
+        return (f"fell within the noise of a threshold ({change}): it was "
+                f"{'accepted' if d.accepted else 'not accepted'} ({d.reason}), less than "
+                f"{EDGE:g} standard error{'' if EDGE == 1 else 's'} from \"{d.nearest}\", so which way it fell is not a finding "
+                f"(chapter 8 gives the statistics over seeds)")
+    if d.accepted:
+        return f"was accepted ({change})"
+    return f"was not accepted ({d.reason}: {change})"
+
+
+# --------------------------------------------------------------------------------------------
+# The chapters' tables, each behind one call
+
+def drop_constant(frame):
+    """``(frame without its constant columns, {column: the value it held})``: a column whose
+    every cell is the same says one thing, which the prose says once instead."""
+    if not isinstance(frame, pd.DataFrame):
+        raise ValueError("frame: expected a pandas DataFrame")
+    constant = {c: frame[c].iloc[0] for c in frame.columns
+                if len(frame) > 1 and frame[c].astype(str).nunique() == 1}
+    return frame.drop(columns=list(constant)), constant
+
+
+def scaled_runs(iteration):
+    """The repetitive design's runs on the rig, one row a scaling s of the perturbed reference
+    (Figure 9's numbers), in µm: the perturbed RMS error on the rig and on the model, the
+    full-reference maximum and RMS error on the rig (the online loop running, its last
+    revolutions) and the feedforward's peak."""
+    rows = {f"s = {100 * r.scaling:.0f}%": {
+        "perturbed RMS, rig (µm)": r.perturbed_metrics["rms"] * 1e6,
+        "perturbed RMS, model (µm)": r.simulated_metrics["rms"] * 1e6,
+        "full-reference max, rig (µm)": r.full_metrics["max"] * 1e6,
+        "full-reference RMS, rig (µm)": r.full_metrics["rms"] * 1e6,
+        "feedforward peak (µm)": float(abs(r.feedforward).max()) * 1e6}
+        for r in iteration.runs}
+    return formatted(pd.DataFrame(rows).T)
+
+
+STRUCTURE_COLUMNS = {"criterion_um": "criterion (µm)",
+                     "held_out_prediction_um": "prediction, validation run (µm)",
+                     "feedforward_converged": "feedforward converged",
+                     "diverged": "validation models diverged", "chosen": "chosen"}
+
+
+def structure_table(iteration):
+    """Every candidate structure of a design that chose its structure from data
+    (:meth:`ehlib.iteration.Iteration.structure_table`): its criterion and its model's held-out
+    prediction error, one row per (order, window, scheduling); columns that are the same for
+    every candidate are left out (:func:`drop_constant`) and returned beside the table."""
+    table = iteration.structure_table().rename(columns=STRUCTURE_COLUMNS)
+    table = table.set_index(["order", "window", "scheduling"])
+    table, constant = drop_constant(table)
+    return formatted(table, decimals={"criterion (µm)": 1,
+                                      "prediction, validation run (µm)": 2}), constant
+
+
+def decimals_apart(values, threshold, fewest=2, most=6):
+    """The fewest decimals (from ``fewest`` to ``most``) at which none of ``values`` that differs
+    from ``threshold`` is shown as the threshold: a spectral radius of 0.99994 against 1 is
+    shown as 0.99994, not as 1.00.
+
+    >>> decimals_apart((0.97, 0.95), 1.0), decimals_apart((0.99994, 0.9999), 1.0)
+    (2, 4)
+    """
+    for d in range(fewest, most + 1):
+        if all(not np.isfinite(v) or v == threshold or round(v, d) != round(threshold, d)
+               for v in map(float, values)):
+            return d
+    return most
+
+
+def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels=None):
+    """Rows of the claims ledger (:func:`ehlib.ledger.read`) as a reader meets them: the claim,
+    the design (``labels`` maps a design to its name in the chapter), the seeds on which the
+    criterion holds, the median of the per-seed quantity and its 95% interval, the paper's
+    value of the same quantity and the verdict. Returns ``(table, constant)`` as
+    :func:`drop_constant` does: what every row shares is for the prose to say once."""
+    t = claims
+    if claim_ids is not None:
+        t = t[t.claim.isin(list(claim_ids))]
+    if designs is not None:
+        t = t[t.design.isin(list(designs))]
+    if rigs is not None:
+        t = t[t.rig.isin(list(rigs))]
+    if t.empty:
+        raise ValueError("claims: no ledger row for these claims, designs and rigs")
+    labels = labels or {}
+    d = [decimals_apart((m, a, b), CLAIMS[c].threshold)
+         for c, m, a, b in zip(t.claim, t["median"], t.ci_low, t.ci_high)]
+    out = pd.DataFrame({
+        "claim": t.claim,
+        "design": [labels.get(d, d) for d in t.design],
+        **({"rig": t.rig} if rigs is None or len(rigs) > 1 else {}),
+        "holds on": [f"{h}/{n}" for h, n in zip(t.holds, t.seeds)],
+        "median": [_text(v, k) for v, k in zip(t["median"], d)],
+        "95% interval": [f"{_text(a, k)} to {_text(b, k)}"
+                         for a, b, k in zip(t.ci_low, t.ci_high, d)],
+        "paper": [_text(v, 2) for v in t.paper],
+        "verdict": t.verdict})
+    out.index = range(1, len(out) + 1)
+    return drop_constant(out) if len(out) > 1 else (out, {})
+
+
+def constants_said(constant):
+    """What :func:`drop_constant` took out of a table, as the prose says it once:
+    ``"feedforward converged: yes; validation models diverged: 1"`` ("none" if nothing)."""
+    return "; ".join(f"{name}: {_text(value, 0)}" for name, value in constant.items()) or "none"
+
+
+#: Table 1's rows as the paper names them (its first row is the time-invariant baseline, which
+#: the paper calls the "nominal response").
+STAGE_LABELS = {"nominal": "baseline (the paper's nominal response)",
+                "iteration 1": "after the 1st iteration", "iteration 2": "after the 2nd iteration"}
+
+
+def table1_over_seeds(study, labels):
+    """Table 1 as medians over the seeds of the seed study (``data/seed_study.csv``): one row a
+    stage, one column per design of ``labels`` (design -> column name), each cell the median
+    maximum / median RMS error (µm) of the nominal in force after the stage, and for an
+    iteration how many of the seeds' results were accepted."""
+    rows = {}
+    for stage, label in STAGE_LABELS.items():
+        row = {}
+        for design, name in labels.items():
+            g = study[(study.design == design) & (study.stage == stage)]
+            if g.empty:
+                raise ValueError(f"study: no rows of {design!r} at {stage!r}")
+            cell = f"{g.max_error_um.median():.0f} / {g.rms_error_um.median():.0f}"
+            if stage != "nominal":
+                cell += f" ({int(g.accepted.astype(str).eq('True').sum())}/{len(g)} accepted)"
+            row[name] = cell
+        rows[label] = row
+    return pd.DataFrame(rows).T
+
+
+def iterations_table(rep):
+    """A reproduction's stages as a table (µm): the nominal in force after each stage, its
+    repeatable and non-repeatable RMS, and the iteration's own result with its verdict."""
+    columns = {"max_error_um": "max (µm)", "rms_error_um": "RMS (µm)",
+               "repeatable_rms_um": "repeatable RMS (µm)",
+               "nonrepeatable_rms_um": "non-repeatable RMS (µm)",
+               "candidate_max_um": "result max (µm)", "candidate_rms_um": "result RMS (µm)",
+               "verdict": "verdict"}
+    table = rep.table1().set_index("stage")[list(columns)].rename(columns=columns)
+    table.index = [stage_label(s) for s in table.index]
+    return formatted(table)
+
+
+def stage_label(stage):
+    """A stage as Table 1 names it: ``"nominal"`` -> the baseline's row, ``"iteration k"`` ->
+    "after the k-th iteration" (1st, 2nd, 3rd, 4th, ...)."""
+    if stage == "nominal":
+        return STAGE_LABELS["nominal"]
+    k = int(str(stage).split()[-1])
+    suffix = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"after the {k}{suffix} iteration"
+
+
+def verdict_matrix(claims, designs, rig="as-built"):
+    """The ledger's verdicts as a matrix: one row a claim, one column per design of ``designs``
+    (design -> column name); a dash where the claim is not tested for a design."""
+    t = claims[claims.rig == rig]
+    out = pd.DataFrame(index=pd.unique(t.claim))
+    for design, name in designs.items():
+        d = t[t.design == design].set_index("claim")["verdict"]
+        out[name] = [d.get(c, DASH) for c in out.index]
+    out = out[(out != DASH).any(axis=1)]
+    out.index.name = None
+    return out
+
+
+def ablation_table(study, labels):
+    """The seed study's ablations (``labels``: design -> row name), one row each: the median
+    maximum and RMS error after two iterations (µm) and the results accepted of the seeds'
+    two iterations."""
+    rows = {}
+    for design, name in labels.items():
+        g = study[study.design == design]
+        if g.empty:
+            raise ValueError(f"study: no rows of {design!r}")
+        after, results = g[g.stage == "iteration 2"], g[g.stage != "nominal"]
+        rows[name] = {"after 2 iterations, max: median (µm)": after.max_error_um.median(),
+                      "after 2 iterations, RMS: median (µm)": after.rms_error_um.median(),
+                      "results accepted": f"{int(results.accepted.astype(str).eq('True').sum())}"
+                                          f"/{len(results)}"}
+    return formatted(pd.DataFrame(rows).T)
+
+
+def claim_list():
+    """The claims of the ledger (:data:`ehlib.ledger.CLAIMS`): each id with what the paper says
+    (or, beyond the paper, what we claim), where, and the criterion the ledger tests it by."""
+    table = pd.DataFrame({"claim": [c.id for c in CLAIMS.values()],
+                          "the claim": [c.statement for c in CLAIMS.values()],
+                          "where": [c.source for c in CLAIMS.values()],
+                          "criterion: per seed": [c.criterion for c in CLAIMS.values()]})
+    table.index = range(1, len(table) + 1)
+    return table
+
+
+#: The rows of the rig variants' facts table: label -> column of
+#: :func:`ehlib.variants.facts_table`, and the decimals it is shown with.
+VARIANT_FACTS = {
+    "oil-column mode (Hz)": ("oil_column_frequency_hz", 0),
+    "velocity constant K_v (1/s)": ("velocity_constant", 2),
+    "inner loop bandwidth (Hz)": ("inner_bandwidth_hz", 0),
+    "inner loop gain margin (dB)": ("inner_gain_margin_db", 1),
+    "inner loop phase margin (°)": ("inner_phase_margin_deg", 0),
+    "|P_o| at 10 Hz": ("po_h1", 2), "|P_o| at 50 Hz": ("po_h5", 2),
+    "|P_o| at 100 Hz": ("po_h10", 2),
+    "nose load / supply, quasi-static": ("cam_nose_load", 2),
+    "nose load / supply, tracking": ("tracked_nose_load", 2),
+    "spool travel, tracking (of its stop)": ("tracked_spool_peak", 2),
+    "spool on its stop (of the revolution)": ("tracked_spool_on_stop", 2),
+    "baseline max, 9.6 mm (µm)": ("max_error_9.6_um", 0),
+    "baseline max, 10.5 mm (µm)": ("max_error_10.5_um", 0),
+    "baseline max, 11.4 mm (µm)": ("max_error_11.4_um", 0),
+    "baseline RMS, 11.4 mm (µm)": ("rms_error_11.4_um", 0),
+    "growth of the max error, 9.6 to 11.4 mm": ("growth", 2)}
+
+
+def variant_facts(facts):
+    """The rig variants' facts (:func:`ehlib.variants.facts_table`) as the chapter shows them:
+    one row a fact of :data:`VARIANT_FACTS`, one column a variant."""
+    rows = {label: [_text(v, d) for v in facts[column]]
+            for label, (column, d) in VARIANT_FACTS.items()}
+    return pd.DataFrame(rows, index=facts.index).T.rename_axis(None, axis=1)
+
+
+def verdicts_by_rig(claims, claim_ids):
+    """The ledger's verdicts per rig: one row per (claim, design) of ``claim_ids`` tested on the
+    rig variants, one column a rig."""
+    t = claims[claims.claim.isin(list(claim_ids))]
+    out = t.pivot_table(index=["claim", "design"], columns="rig", values="verdict",
+                        aggfunc="first", sort=False)
+    rigs = [r for r in pd.unique(t.rig)]
+    out = out[rigs].fillna(DASH)
+    out.index = [f"{c} ({d})" for c, d in out.index]
+    out.columns.name = None
+    return out
+
+
+def error_harmonics(baseline, top=3):
+    """Where the baseline's repeatable error is, one row a profile: the point of its largest
+    error, its ``top`` strongest cam harmonics, their largest amplitude (µm) and the learning
+    gain λ of the baseline's controller there (:func:`ehlib.repetitive.learning_gain`)."""
+    rows = {}
+    for case in baseline.cases:
+        e = case.nominal_error
+        harm = 2 * np.abs(np.fft.rfft(e)) / e.size
+        strong = np.sort(np.argsort(harm)[::-1][:top])
+        lam = learning_gain(baseline.model.B, 2 * np.pi * strong / e.size)
+        rows[f"{case.amplitude * 1e3:.1f} mm"] = {
+            "largest error at j": str(int(np.argmax(np.abs(e)))),
+            "strongest harmonics": ", ".join(str(k) for k in strong),
+            "their largest amplitude (µm)": f"{harm[strong].max() * 1e6:.0f}",
+            "λ there": ", ".join(f"{x:.2f}" for x in lam)}
+    return pd.DataFrame(rows).T

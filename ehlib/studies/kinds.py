@@ -1,0 +1,299 @@
+"""What each study is: its axes, with the values the committed file was made with as defaults,
+its jobs in the order of that file, the labels of a job and the file (plain data, no simulation).
+
+The kinds are ``python -m ehlib study KIND`` (:mod:`ehlib.studies.runs` runs them,
+:mod:`ehlib.studies.jobs` holds what one job computes):
+
+* ``seeds`` -- the seed study: every design and ablation on :data:`SEEDS` (the claims ledger);
+* ``baseline`` -- the time-invariant baseline of Section 3 on the three profiles, per rig
+  variant and seed;
+* ``variants`` -- the paper's claims on each rig variant;
+* ``order-map`` -- the map of the paper's fixed-order design, over its model order,
+  identification revolutions, excitation, scheduling convention and the rig's noise;
+* ``band`` -- the learning band of the headline design;
+* ``fp-spread`` -- Table 1 under other sets of BLAS kernels (the reproduction notes).
+"""
+from __future__ import annotations
+
+import re
+import shlex
+from dataclasses import dataclass
+from typing import Callable
+
+from ..experiments.designs import DESIGNS as REGISTRY
+from ..experiments.designs import LEARNING_BAND
+from ..rig.params import rig_variants
+
+#: The seeds of the seed study: every design and every ablation is run on all of them.
+SEEDS = tuple(range(20))
+#: The compared designs.
+DESIGNS = ("paper", "paper-selected", "learning")
+#: The ablations, with the label the chapters give them: the headline design without its online
+#: loop, and each control law (learning, repetitive) with its model periodic (scheduled),
+#: time-invariant (re-identified about each nominal) or the periodic model averaged over the
+#: period, for the headline design, the paper's fixed design, the paper's method with its
+#: structure chosen from data and the low-order repetitive design.
+ABLATIONS = {"learning": "learning, periodic", "learning-fixed": "learning, periodic, held fixed",
+             "learning-lti": "learning, time-invariant", "learning-averaged": "learning, averaged",
+             "low-order-rc": "repetitive (order 2), periodic",
+             "rc-lti": "repetitive (order 2), time-invariant",
+             "rc-averaged": "repetitive (order 2), averaged",
+             "paper": "the paper's design, periodic", "paper-lti": "the paper's design, "
+             "time-invariant", "paper-averaged": "the paper's design, averaged",
+             "paper-selected": "structure chosen from data, periodic",
+             "paper-selected-lti": "structure chosen from data, time-invariant",
+             "paper-selected-averaged": "structure chosen from data, averaged"}
+#: Every design of the seed study, in file order.
+STUDY_DESIGNS = DESIGNS + tuple(d for d in ABLATIONS if d not in DESIGNS)
+ITERATIONS = 2
+
+
+#: The map's axes: the order of the point models (window 0, eq. 13), the identification
+#: revolutions, the first iteration's excitation amplitude (µm; the second's is a third of it,
+#: as the paper's 300 -> 100), the scheduling convention of eq. (15) and the rig's noise.
+MAP_ORDERS = (2, 4, 8, 18)
+MAP_REVOLUTIONS = (100, 400)
+MAP_EXCITATIONS_UM = (100, 300, 600)
+MAP_SCHEDULINGS = ("output", "input")
+#: "none": the supply's slow drift, the pump's ripple and the encoder's white noise switched off
+#: (the encoder's 0.6 µm quantisation stays: it is the sensor's resolution, not a noise source).
+MAP_NOISE = {"as built": {}, "none": {"pressure_drift_rms": 0.0, "pressure_ripple": 0.0,
+                                      "encoder_noise": 0.0}}
+MAP_SEEDS = (0, 1, 2)
+
+
+#: The bands compared: the highest cam harmonic learnt (None: every one, no band).
+BAND_HARMONICS = (9, 12, 15, 20, 30, None)
+#: The seeds the band is chosen on, and fresh seeds it is then checked on.
+BAND_SEEDS = tuple(range(10))
+BAND_FRESH_SEEDS = tuple(range(1000, 1010))
+#: Frequency bands of the input's spectrum (Hz; cam harmonic h is h x 10 Hz): below the cam's
+#: error, cam harmonics 6-9 (where the error is), around the 108 Hz oil-column mode, and above.
+SPECTRUM_BANDS_HZ = ((0, 55), (55, 95), (95, 125), (125, 205), (205, 305), (305, 1000))
+
+
+def band_label(harmonics):
+    """The column label of a band: ``"H = 12"``, or ``"none"``."""
+    return "none" if harmonics is None else f"H = {int(harmonics)}"
+
+
+#: OpenBLAS picks its kernels for the CPU it runs on (``"own"``); ``OPENBLAS_CORETYPE`` forces
+#: a set, so that one machine computes what others would.
+FP_CORE_TYPES = ("own", "Prescott", "Nehalem", "SandyBridge", "Haswell", "SkylakeX")
+FP_DESIGNS = ("paper", "paper-selected", "learning")
+FP_SEEDS = tuple(range(5))
+#: The columns of Table 1 the reproduction notes compare.
+FP_COLUMNS = ["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "candidate_max_um",
+              "candidate_rms_um", "accepted", "verdict", "slack_se", "margin_um", "order",
+              "scheduling"]
+
+
+#: The variant study: the rigs, the designs and the seeds (the seed study's: every claim of the
+#: ledger on as many).
+VARIANTS = ("as-built", "sized", "fast-inner", "saturating")
+VARIANT_DESIGNS = ("paper", "paper-selected", "learning")
+VARIANT_SEEDS = SEEDS
+
+
+def seed_jobs(designs=STUDY_DESIGNS, seeds=SEEDS):
+    """The ``(design, seed)`` jobs of the seed study, in file order."""
+    return [(d, int(s)) for d in designs for s in seeds]
+
+
+def read_ints(text, option, empty=False):
+    """``"0-5,8"`` -> ``[0, 1, 2, 3, 4, 5, 8]`` (whole numbers >= 0, ranges inclusive); with
+    ``empty``, ``"none"`` -> ``[]``. A ``ValueError`` naming ``option`` otherwise."""
+    if empty and text.strip() == "none":
+        return []
+    values = []
+    for item in text.split(","):
+        m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", item)
+        if not m or (m.group(2) is not None and int(m.group(2)) < int(m.group(1))):
+            raise ValueError(f"{option}: expected whole numbers and ranges like 0-5,8, got "
+                             f"{text!r}")
+        first = int(m.group(1))
+        values.extend(range(first, int(m.group(2) if m.group(2) is not None else first) + 1))
+    return values
+
+
+def read_names(text, option, known):
+    """``"a,b"`` -> ``["a", "b"]``, each one of ``known``; a ``ValueError`` naming ``option``
+    and the known values otherwise."""
+    values = [item.strip() for item in text.split(",")]
+    unknown = [v for v in values if v not in known]
+    if unknown:
+        raise ValueError(f"{option}: unknown {', '.join(map(repr, unknown))}; known: "
+                         f"{', '.join(map(str, known))}")
+    return values
+
+
+def read_bands(text, option):
+    """``"9,12,none"`` -> ``[9, 12, None]``: the highest cam harmonic learnt, or none (no band)."""
+    if not re.fullmatch(r"\s*(\d+|none)\s*(,\s*(\d+|none)\s*)*", text):
+        raise ValueError(f"{option}: expected harmonics (whole numbers) or none, got {text!r}")
+    return [None if v.strip() == "none" else int(v) for v in text.split(",")]
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One axis of a study: its command-line ``option``, the values it takes by ``default`` and
+    ``read``, which turns the option's text into values (raising a ``ValueError`` naming it)."""
+
+    option: str
+    default: tuple
+    read: Callable[[str, str], list]
+    help: str
+
+
+def _ints(option, default, help, empty=False):
+    return Axis(option, tuple(default), lambda text, o: read_ints(text, o, empty), help)
+
+
+def _names(option, default, known, help):
+    return Axis(option, tuple(default), lambda text, o: read_names(text, o, tuple(known)), help)
+
+
+def _positive(option, default, help):
+    def read(text, o):
+        values = read_ints(text, o)
+        if 0 in values:
+            raise ValueError(f"{o}: must be at least 1, got {text!r}")
+        return values
+    return Axis(option, tuple(default), read, help)
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A kind of study: its ``axes``, ``jobs`` (the values of the axes, a dict option -> list ->
+    the jobs in the committed file's order), ``labels`` (a job -> its key columns, a dict), the
+    committed ``file`` under ``data/`` and a one-line ``summary``. What runs one of its jobs is
+    :data:`ehlib.runs.RUNNERS` (the simulations, loaded only to run them)."""
+
+    name: str
+    axes: tuple
+    jobs: Callable[[dict], list]
+    labels: Callable[[tuple], dict]
+    file: str
+    summary: str
+
+
+SEEDS_OPTION = "--seeds"
+_DESIGN_NAMES = tuple(REGISTRY)
+_RIG_NAMES = tuple(rig_variants())
+
+
+def _map_jobs(a):
+    cells = [(o, m, x, sch, n) for n in a["--noises"] for sch in a["--schedulings"]
+             for o in a["--orders"] for m in a["--revolutions"] for x in a["--excitations"]]
+    return [(c, s) for c in cells for s in a["--seeds"]]
+
+
+def _band_jobs(a):
+    chosen = LEARNING_BAND
+    return ([("choice", h, s) for h in a["--bands"] for s in a["--seeds"]]
+            + [("fresh", chosen, s) for s in a["--fresh-seeds"]])
+
+
+KINDS = {k.name: k for k in [
+    Kind("seeds",
+         (_names("--designs", STUDY_DESIGNS, _DESIGN_NAMES, "designs and ablations"),
+          _ints(SEEDS_OPTION, SEEDS, "seeds")),
+         lambda a: seed_jobs(a["--designs"], a[SEEDS_OPTION]),
+         lambda j: {"design": j[0], "seed": j[1]}, "seed_study.csv",
+         "every design and ablation on every seed (the claims ledger)"),
+    Kind("baseline",
+         (_names("--rigs", _RIG_NAMES, _RIG_NAMES, "rig variants"),
+          _ints(SEEDS_OPTION, SEEDS, "seeds")),
+         lambda a: [(v, s) for v in a["--rigs"] for s in a[SEEDS_OPTION]],
+         lambda j: {"variant": j[0], "seed": j[1]}, "baseline_study.csv",
+         "Section 3's baseline on the three profiles, per rig variant and seed"),
+    Kind("variants",
+         (_names("--rigs", VARIANTS, _RIG_NAMES, "rig variants"),
+          _names("--designs", VARIANT_DESIGNS, _DESIGN_NAMES, "designs"),
+          _ints(SEEDS_OPTION, VARIANT_SEEDS, "seeds")),
+         lambda a: [(v, d, s) for v in a["--rigs"] for d in a["--designs"]
+                    for s in a[SEEDS_OPTION]],
+         lambda j: {"variant": j[0], "design": j[1], "seed": j[2]}, "variant_study.csv",
+         "the paper's claims on each rig variant (the rig-variants chapter)"),
+    Kind("order-map",
+         (_positive("--orders", MAP_ORDERS, "model orders"),
+          _positive("--revolutions", MAP_REVOLUTIONS, "identification revolutions"),
+          _positive("--excitations", MAP_EXCITATIONS_UM, "excitation amplitudes, µm"),
+          _names("--schedulings", MAP_SCHEDULINGS, MAP_SCHEDULINGS,
+                 "scheduling conventions of eq. (15)"),
+          _names("--noises", MAP_NOISE, MAP_NOISE, "the rig's noise"),
+          _ints(SEEDS_OPTION, MAP_SEEDS, "seeds")),
+         _map_jobs,
+         lambda j: dict(zip(["order", "revolutions", "excitation_um", "scheduling", "noise"],
+                            j[0]), seed=j[1]), "order_map.csv",
+         "the map of the paper's fixed-order design"),
+    Kind("band",
+         (Axis("--bands", BAND_HARMONICS, read_bands,
+               "highest cam harmonics learnt (none: no band), on the choice seeds"),
+          _ints(SEEDS_OPTION, BAND_SEEDS, "the seeds the band is chosen on"),
+          _ints("--fresh-seeds", BAND_FRESH_SEEDS,
+                "fresh seeds the design's band is checked on (none: no fresh set)", empty=True)),
+         _band_jobs,
+         lambda j: {"set": j[0], "band": band_label(j[1]), "seed": j[2]},
+         "band_study.csv", "the learning band of the headline design (chapter 8)"),
+    Kind("fp-spread",
+         (_names("--core-types", FP_CORE_TYPES, FP_CORE_TYPES,
+                 "OpenBLAS kernel sets (own: the CPU's choice)"),
+          _names("--designs", FP_DESIGNS, _DESIGN_NAMES, "designs"),
+          _ints(SEEDS_OPTION, FP_SEEDS, "seeds (one job runs them all, in one process)")),
+         lambda a: [(c, d, tuple(a[SEEDS_OPTION])) for c in a["--core-types"]
+                    for d in a["--designs"]],
+         lambda j: {"core_type": j[0], "design": j[1], "seeds": format_values(j[2])},
+         "fp_spread.csv", "Table 1 under six sets of BLAS kernels (the reproduction notes)"),
+]}
+
+
+def axis_options():
+    """Every axis option of any kind, with the kinds that have it: ``{option: [kind, ...]}``."""
+    out = {}
+    for kind in KINDS.values():
+        for axis in kind.axes:
+            out.setdefault(axis.option, []).append(kind.name)
+    return out
+
+
+def resolve(kind, given):
+    """The values of every axis of ``kind`` (a :class:`Kind` or its name): ``given`` (a dict
+    option -> the option's text) read, the defaults for the others. A ``ValueError`` names an
+    option the kind has not, or a value it cannot take."""
+    kind = KINDS[kind] if isinstance(kind, str) else kind
+    axes = {a.option: a for a in kind.axes}
+    for option in given:
+        if option not in axes:
+            raise ValueError(f"{option}: the {kind.name} study has no such axis (its axes: "
+                             f"{', '.join(axes)})")
+    values = {o: list(a.read(given[o], o)) if o in given else list(a.default)
+              for o, a in axes.items()}
+    if not kind.jobs(values):
+        raise ValueError(f"{', '.join(given) or 'axes'}: no job left to run")
+    return values
+
+
+def format_values(values):
+    """Axis values as an option's text: runs of whole numbers as ranges (``0-5,8``), ``none``
+    for None (or for no values at all)."""
+    values = list(values)
+    if not values:
+        return "none"
+    if all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+        parts, start = [], 0
+        for k in range(1, len(values) + 1):
+            if k == len(values) or values[k] != values[k - 1] + 1:
+                a, b = values[start], values[k - 1]
+                parts.append(str(a) if a == b else f"{a}-{b}")
+                start = k
+        return ",".join(parts)
+    return ",".join("none" if v is None else str(v) for v in values)
+
+
+def command(kind_name, axes):
+    """The ``study`` command that asks for these axes, as text (every axis spelt out)."""
+    words = ["study", kind_name]
+    for option, values in axes.items():
+        words += [option, format_values(values)]
+    return " ".join(shlex.quote(w) for w in words)
