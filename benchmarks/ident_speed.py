@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from ehlib import ident
+from ehlib.core import ident
 
 
 def loop_of_lstsq(u, y, period, na, nb, delay):

@@ -16,7 +16,7 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from ehlib import designs, procedure  # noqa: E402
+from ehlib.experiments import baseline, designs, procedure  # noqa: E402
 
 
 def main():
@@ -36,7 +36,7 @@ def main():
               f"(min {min(times):.2f}, max {max(times):.2f}; {args.repeat} seeds, one core)",
               flush=True)
     t0 = time.perf_counter()
-    procedure.run_baseline(seed=0, amplitudes_mm=(11.4,))
+    baseline.run_baseline(seed=0, amplitudes_mm=(11.4,))
     print(f"{'  of which the baseline':<42s} {time.perf_counter() - t0:5.2f} s")
 
 

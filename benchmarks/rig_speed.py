@@ -13,15 +13,15 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import ehlib
-from ehlib import cam, hydraulics, rig
-from ehlib.params import load_rig_parameters
+from ehlib.rig.simulator import cam, hydraulics, simulator
+from ehlib.rig.params import load_rig_parameters
 
 QUIET = dict(encoder_noise=0.0, encoder_resolution=1e-12, pressure_drift_rms=0.0,
              pressure_ripple=0.0)
 
 
 def solve_ivp_loop(u, params, rtol, atol):
-    """The same sampled loop as ehlib.rig, each sample integrated by solve_ivp (RK45)."""
+    """The same sampled loop as ehlib.rig.simulator, each sample integrated by solve_ivp (RK45)."""
     r = ehlib.Rig(seed=0, params=params)
     a_k, b_k, c_k, d_k = r._k          # the benchmark reads the controller to rebuild the loop
     p = hydraulics.pack(params)
@@ -62,8 +62,8 @@ def main():
 
     quiet = load_rig_parameters(**QUIET)
     u1 = u10[:2000]                                       # 1 s for the accuracy comparison
-    ref = rig.simulate(u1, params=quiet, substeps=40).states[:, 7]
-    x_rk4 = rig.simulate(u1, params=quiet).states[:, 7]
+    ref = simulator.simulate(u1, params=quiet, substeps=40).states[:, 7]
+    x_rk4 = simulator.simulate(u1, params=quiet).states[:, 7]
     err_rk4 = np.max(np.abs(x_rk4 - ref))
     atol = np.array([1e-6, 1e-6, 1e-4, 1e-6, 1.0, 1.0, 1e-6, 1e-9])
     for rtol in (1e-4, 1e-5, 1e-6):

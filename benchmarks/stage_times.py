@@ -15,7 +15,9 @@ import time
 import numpy as np
 
 import ehlib
-from ehlib import cam, ident, lifted, procedure, repetitive
+from ehlib.core import ident, lifted, repetitive
+from ehlib.experiments import baseline, iteration, procedure
+from ehlib.rig.simulator import cam
 
 
 def timed(label, func):
@@ -40,12 +42,12 @@ def main():
     ctrl = repetitive.RepetitiveController(fit)
     timed("lifted eigenvalues: N=200, order 18", lambda: lifted.lifted_stability(ctrl))
     base = timed("baseline on the 11.4 mm profile",
-                 lambda: procedure.run_baseline(seed=0, amplitudes_mm=(11.4,)))
+                 lambda: baseline.run_baseline(seed=0, amplitudes_mm=(11.4,)))
     case = base.cases[0]
-    nominal = procedure.Nominal("nominal", case.in_nom, case.evaluation)
+    nominal = iteration.NominalInForce("nominal", case.in_nom, case.evaluation)
     for name in ("learning", "paper"):
         timed(f"one iteration, design {name!r}",
-              lambda: procedure.run_iteration(1, nominal, case.reference, base.model.delay,
+              lambda: iteration.run_iteration(1, nominal, case.reference, base.model.delay,
                                               design=name, seed=1))
     if args.book:
         timed("book build from the committed notebooks", lambda: subprocess.run(

@@ -18,8 +18,8 @@ import pathlib
 import tempfile
 import time
 
-from ehlib.__main__ import main as ehlib_main
-from ehlib.engine import cores
+from ehlib.cli import main as ehlib_main
+from ehlib.studies.engine import cores
 
 
 def run(kind, axes, out, workers):

@@ -9,11 +9,11 @@ The package is in layers; a layer imports only the layers below it (``make test`
 * :mod:`ehlib.files` -- one CSV reader; logs, model files, nominal files, controller files;
 * :mod:`ehlib.deploy` -- a controller as a real-time target runs it: the runtime and the export
   to C, JSON and CSV;
-* :mod:`ehlib.rig` -- the simulated rig (physics, inner loop, parameters, cam, variants): the
+* :mod:`ehlib.rig.simulator` -- the simulated rig (physics, inner loop, parameters, cam, variants): the
   only door is :class:`ehlib.rig.simulator.Rig`;
 * :mod:`ehlib.experiments` -- the paper's procedure on the rig: designs, the baseline, the
   iterations;
-* :mod:`ehlib.studies` -- many seeds, variants and designs, as jobs on the Dask engine;
+* :mod:`ehlib.studies.jobs` -- many seeds, variants and designs, as jobs on the Dask engine;
 * :mod:`ehlib.report` -- figures, tables, prose made from numbers, the claims ledger;
 * :mod:`ehlib.cli` -- ``python -m ehlib``: the book's experiments and your own machine's job.
 

@@ -10,8 +10,9 @@ import itertools
 
 import pandas as pd
 
-from ehlib.params import DATA_DIR, load_rig_parameters
-from ehlib.procedure import run_baseline
+from ehlib.files.csv_tables import DATA_DIR
+from ehlib.rig.params import load_rig_parameters
+from ehlib.experiments.baseline import run_baseline
 
 FLOWS_LPM = (9.0, 10.0, 12.0, 14.0, 20.0)
 MASSES_KG = (35.0, 40.0, 42.0)

@@ -1,4 +1,4 @@
-"""The claims ledger (:mod:`ehlib.ledger`): writes ``data/claims.csv`` from the study CSVs.
+"""The claims ledger (:mod:`ehlib.report.ledger`): writes ``data/claims.csv`` from the study CSVs.
 
 Reads ``data/seed_study.csv``, ``data/baseline_study.csv`` and ``data/variant_study.csv``
 (``scripts/seed_study.py``, ``scripts/variant_study.py``); takes a second. A test recomputes the
@@ -8,8 +8,8 @@ Run: ``python scripts/claims.py``
 """
 import argparse
 
-from ehlib import ledger
-from ehlib.params import DATA_DIR
+from ehlib.report import ledger
+from ehlib.files.csv_tables import DATA_DIR
 
 
 def main():

@@ -1,7 +1,7 @@
 """Inner-loop scan: margins and speed of the H-infinity loop over the bandwidth of its weight W1.
 
 Writes ``data/inner_loop_scan.csv`` (one row a W1 bandwidth, the columns of
-:func:`ehlib.inner_loop.loop_margins`) and prints the largest bandwidth that keeps the design
+:func:`ehlib.rig.inner_loop.loop_margins`) and prints the largest bandwidth that keeps the design
 margins on the rest linearisation: peak |S| <= 2 (6 dB), gain margin >= 6 dB, phase margin >= 45
 degrees. That bandwidth is the ``fast-inner`` rig variant (``data/rig_variants.csv``). A minute or
 two: each point is one H-infinity synthesis.
@@ -13,8 +13,9 @@ import argparse
 import numpy as np
 import pandas as pd
 
-from ehlib.inner_loop import loop_margins
-from ehlib.params import DATA_DIR, load_rig_parameters
+from ehlib.rig.inner_loop import loop_margins
+from ehlib.files.csv_tables import DATA_DIR
+from ehlib.rig.params import load_rig_parameters
 
 BANDWIDTHS_HZ = tuple(np.arange(20.0, 75.0, 5.0))
 MARGINS = {"sensitivity_peak": 2.0, "gain_margin_db": 6.0, "phase_margin_deg": 45.0}

@@ -15,7 +15,7 @@ configuration, runs each mutant only against the tests that cover it (one stats 
 coverage), and is the one the Python community uses most.
 
 Run: ``python scripts/mutation_test.py [--max-children 2] [PATTERN ...]`` (``make env`` first;
-patterns as mutmut's, e.g. ``"ehlib.lifted*"``). A full run takes tens of minutes on two cores.
+patterns as mutmut's, e.g. ``"ehlib.core.lifted*"``). A full run takes tens of minutes on two cores.
 """
 import argparse
 import csv

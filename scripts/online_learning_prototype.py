@@ -5,10 +5,10 @@ fresh rig, either fixed or with an online correction from the last revolution's 
 
     u_k = u* + v_k,    v_{k+1} = 0.9 v_k + g L e_k,    L = (G'G + mu ||G||^2 I)^-1 G',
 
-L being the iteration's own norm-optimal gain (:class:`ehlib.learning.NormOptimalILC`). The
+L being the iteration's own norm-optimal gain (:class:`ehlib.core.learning.NormOptimalILC`). The
 rig's non-repeatable error at the nose is correlated from one revolution to the next (printed),
 so an online loop can follow part of it, as the paper's repetitive controller runs online
-(the design: ``online`` and ``online_forget`` in :mod:`ehlib.designs`, eq. L2 of chapter 6).
+(the design: ``online`` and ``online_forget`` in :mod:`ehlib.experiments.designs`, eq. L2 of chapter 6).
 Prints, per seed and gain g, the mean per-revolution RMS and maximum error and the
 non-repeatable RMS (µm). The same rig noise for every g of a seed.
 
@@ -18,8 +18,8 @@ import sys
 
 import numpy as np
 
-from ehlib import procedure
-from ehlib.rig import Rig
+from ehlib.experiments import procedure
+from ehlib.rig.simulator import Rig
 
 GAINS = (0.0, 0.3, 0.6)
 FORGET = 0.9

@@ -4,7 +4,7 @@ The inner loop is part of the hardware: a real rig runs the controller that was 
 then implemented, whatever computer later runs the experiments. Synthesising it anew on every
 machine made the simulated rig itself depend on the BLAS kernels of the CPU (the Riccati solutions
 differ in their last digits, and the rest of the book inherits that). This script designs each
-variant's controller (:func:`ehlib.inner_loop.synthesize_hinf_controller`) and writes it with
+variant's controller (:func:`ehlib.rig.inner_loop.synthesize_hinf_controller`) and writes it with
 full-precision floats; :class:`ehlib.Rig` then runs the stored one. Chapter 2 synthesises the
 as-built controller again and compares it with the stored one.
 
@@ -12,8 +12,8 @@ Run: ``python scripts/store_inner_controllers.py`` (a few seconds).
 """
 import json
 
-from ehlib import inner_loop
-from ehlib.params import load_rig_parameters, rig_variants
+from ehlib.rig.simulator import inner_loop
+from ehlib.rig.params import load_rig_parameters, rig_variants
 
 
 def main():

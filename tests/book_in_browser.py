@@ -760,7 +760,7 @@ def _figure_text(fig):
     """``fig`` (a figure of _READ_LAYOUT) -> a complaint, or None if its text shows at 9 pt."""
     import urllib.request
 
-    from ehlib import plots
+    from ehlib.report import plots
 
     name = fig["src"].rsplit("/", 1)[-1] if not fig["src"].startswith("data:") else "inline PNG"
     name = name if len(name) < 24 else f"{name[:12]}….png"       # myst-nb names them by hash
@@ -779,7 +779,7 @@ def _figure_text(fig):
         return None
     if smallest is None or dpi is None:
         missing = "its smallest text size" if smallest is None else "its dpi (pHYs)"
-        return (f"{where}: the PNG does not record {missing}: draw it after ehlib.plots.style() "
+        return (f"{where}: the PNG does not record {missing}: draw it after ehlib.report.plots.style() "
                 f"(re-execute the notebook)")
     shown = smallest * dpi / 72 * fig["width"] / fig["naturalWidth"] * 0.75
     if shown >= FIGURE_TEXT_PT - 0.05:
@@ -792,15 +792,15 @@ def _figure_text(fig):
 def test_figure_text_is_at_least_9_pt_as_displayed(rendered):
     """No figure shows text below 9 pt (12 CSS px) at 1280 px.
 
-    A PNG carries no font sizes, so each figure records its own: ``ehlib.plots.style()`` has
-    every figure a notebook shows or glues drawn by ``ehlib.plots.png_bytes``, which draws it once
+    A PNG carries no font sizes, so each figure records its own: ``ehlib.report.plots.style()`` has
+    every figure a notebook shows or glues drawn by ``ehlib.report.plots.png_bytes``, which draws it once
     with a renderer that notes the size of every string it is given (tick labels, labels, legends,
     annotations) and writes the smallest, in points at the figure's dpi, in the PNG's text chunk
     ``ehlib:smallest-text-pt``. Text of s pt in a PNG of d dpi is s * d / 72 px tall in the PNG;
     an image N px wide (its natural width) shown W CSS px wide scales it by W / N, and a CSS px is
     0.75 pt: shown at s * d / 72 * W / N * 0.75 pt, which must be 9 pt or more. The dpi is the
     PNG's own (its pHYs chunk), W the image's laid-out width in the page. A figure PNG without the
-    record (not drawn through ``ehlib.plots.style()``, or not re-executed since) fails: its text
+    record (not drawn through ``ehlib.report.plots.style()``, or not re-executed since) fails: its text
     cannot be measured. Mathtext counts at its nominal size (sub- and superscripts are smaller, as
     in the prose's own equations)."""
     found = _layout_offences(rendered, "figures", _figure_text)
@@ -830,7 +830,7 @@ def test_the_figure_text_check_finds_small_and_unmeasured_text(browser):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ehlib import plots
+    from ehlib.report import plots
 
     drawn = []
     for size in (10, 7):
@@ -902,7 +902,7 @@ _REFERENCE_PAGE = """<html><body><article class="bd-article"><section><h1>API</h
 <p>See <span class="bibtex-citation">[Hanson and Tsao, 2000]</span>,
 <span class="bibtex-citation">[Amann et al., 1996, Owens, 2016]</span>,
 <span class="bibtex-citation">[pap]</span> and <span class="bibtex-citation">[HT00]</span>.</p>
-<dl class="py class"><dt id="ehlib.learning.Law">Law</dt><dd>
+<dl class="py class"><dt id="ehlib.core.learning.Law">Law</dt><dd>
 <dl class="field-list"><dt>Parameters<span class="colon">:</span></dt><dd><ul>
 <li><p><strong>G</strong> (<em>array_like</em>) – The operator.</p></li>
 <li><p><strong>mu</strong> (<em>float, optional</em>) – A penalty.</p></li></ul></dd>
@@ -925,7 +925,7 @@ def test_the_reference_checks_find_a_garbled_entry_and_citations_by_label(browse
     assert [_garbled_entry(e) is not None for e in info["fieldEntries"]] == [
         False, False, True, False]
     assert _garbled_entry(info["fieldEntries"][2]).startswith(
-        "ehlib.learning.Law: Variables entry “step (mu, rho,) – The parameters given.”")
+        "ehlib.core.learning.Law: Variables entry “step (mu, rho,) – The parameters given.”")
     assert [_label_citation(c) for c in info["citations"]] == [
         None, None, "citation “[pap]” is not by author and year",
         "citation “[HT00]” is not by author and year"]

@@ -26,16 +26,16 @@ HEADLINE, FIRST = PATHS["09-learning-from-the-measured-error"], PATHS["06-first-
 CHANGES = {
     "learning step 0.5 -> 0.4": (HEADLINE, _DESIGN.format("steps=((0.4, 0.1), (0.3, 0.05))")),
     "model order 2 -> 3": (HEADLINE, _DESIGN.format("order=3")),
-    "seed 0 -> 1": (FIRST, "import ehlib.procedure as _procedure\n_reproduce = _procedure.reproduce\n"
+    "seed 0 -> 1": (FIRST, "import ehlib.experiments.procedure as _procedure\n_reproduce = _procedure.reproduce\n"
                     "_procedure.reproduce = lambda *a, seed=0, **k: _reproduce(*a, seed=seed + 1, **k)\n"),
 }
 
 #: A study's CSV edited so that a sentence the prose writes out no longer holds: chapter 8 says
 #: that the identification revolutions move the map of the paper's fixed design less than the
-#: order does, and guards it (ehlib.words.require). The prelude runs the chapter on a copy of
+#: order does, and guards it (ehlib.report.prose.require). The prelude runs the chapter on a copy of
 #: data/ whose order map has the 400-revolution cells' errors cut to a third.
 STALE = ("import pathlib as _pl, shutil as _sh, tempfile as _tf\nimport pandas as _pd\n"
-         "import ehlib.params as _params\n"
+         "import ehlib.rig.params as _params\n"
          "_dir = _pl.Path(_tf.mkdtemp()) / 'data'\n_sh.copytree(_params.DATA_DIR, _dir)\n"
          "_m = _pd.read_csv(_dir / 'order_map.csv')\n"
          "_m.loc[(_m.revolutions == 400) & (_m.stage == 'iteration 2'), 'rms_error_um'] /= 3\n"
@@ -97,7 +97,7 @@ def test_a_changed_setting_fails_the_comparison(executed, shown, change):
 
 def test_a_study_edited_against_a_guarded_sentence_stops_the_book(executed):
     """Item 3 of the book's rules: a sentence that judges numbers and is written out is guarded
-    (ehlib.words.require); with the study behind it edited so that it no longer holds, the
+    (ehlib.report.prose.require); with the study behind it edited so that it no longer holds, the
     chapter stops, naming the sentence."""
     fresh, seconds, error = executed[("stale: order map edited", STALE_CHAPTER.stem)]
     assert error is not None, "chapter 8 ran through with an order map that contradicts it"

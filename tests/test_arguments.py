@@ -6,7 +6,8 @@ and a test that no public function of those modules is left without one."""
 import numpy as np
 import pytest
 
-from ehlib import ident, learning, lifted, repetitive as rc
+from ehlib.core import ident, learning, lifted, repetitive as rc
+from ehlib.files import model_files
 
 LTI = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.2]), delay=1)
 MODEL = ident.PeriodicARXModel.from_lti(LTI, 20)
@@ -58,13 +59,17 @@ def test_a_model_given_for_an_operator_is_named():
 import importlib  # noqa: E402
 import inspect  # noqa: E402
 
-from ehlib import (checks, commands, controller_file, export, logs, model_io,  # noqa: E402
-                   nominal, stability, structure, target, validation)
+from ehlib import # noqa: E402                    nominal
+from ehlib.cli import commands
+from ehlib.core import (checks, fixed_point, ident, stability, structure_by_prediction,
+                           validation)
+from ehlib.deploy import export, runtime
+from ehlib.files import controller_files, csv_tables, logs, model_files
 
-MODULES = ["ehlib.ident", "ehlib.repetitive", "ehlib.lifted", "ehlib.learning", "ehlib.logs",
-           "ehlib.model_io", "ehlib.nominal", "ehlib.structure", "ehlib.validation",
-           "ehlib.stability", "ehlib.controller_file", "ehlib.target", "ehlib.export",
-           "ehlib.commands", "ehlib.checks"]
+MODULES = ["ehlib.core.ident", "ehlib.core.repetitive", "ehlib.core.lifted", "ehlib.core.learning", "ehlib.files.logs",
+           "ehlib.files.model_files", "ehlib.core.nominal", "ehlib.core.structure_by_prediction", "ehlib.core.validation",
+           "ehlib.core.stability", "ehlib.files.controller_files", "ehlib.core.fixed_point", "ehlib.deploy.export",
+           "ehlib.cli.commands", "ehlib.core.checks"]
 #: Public classes that are results or errors (built by the functions, not called with input).
 RECORDS = {"PoorExcitationWarning", "LoopResult", "LiftedStability", "LearningResult",
            "Certificate", "LogError", "PeriodWarning", "ModelFileError", "StructureChoice",
@@ -73,7 +78,7 @@ Z = np.zeros(40)
 CTRL = rc.RepetitiveController(MODEL)
 G = learning.lifted_operator(MODEL)
 LAW = learning.NormOptimalILC(G)
-STORED = controller_file.StoredController("learning", Z[:4] + 1, Z[:4], Z[:4], Z[:4],
+STORED = controller_files.StoredController("learning", Z[:4] + 1, Z[:4], Z[:4], Z[:4],
                                           np.zeros((4, 0)), L=0, q_order=0)
 
 
@@ -96,7 +101,7 @@ CASES = {
     "ident.PeriodicARXModel": (lambda f: ident.PeriodicARXModel(A=np.ones((2, 1)),
                                                                 B=np.ones((2, 1)), delay=1,
                                                                 dt=-1.0), "dt"),
-    "ident.load_model": (lambda f: ident.load_model(f["missing"]), "path"),
+    "model_files.load_model": (lambda f: model_files.load_model(f["missing"]), "path"),
     "ident.predict_free_run": (lambda f: ident.predict_free_run(MODEL.A, MODEL.B, 1, Z, Z[:3]),
                                "noise"),
     "ident.fit_periodic_arx": (lambda f: ident.fit_periodic_arx(Z, Z, 2.5, 1, 1, 1), "period"),
@@ -133,31 +138,31 @@ CASES = {
                               "hold"),
     "learning.certificate": (lambda f: learning.certificate(LAW, G, Z[:20], [0.5],
                                                             noise_rms=-1.0), "noise_rms"),
-    "logs.read_table": (lambda f: logs.read_table(f["log"], required="input"), "required"),
+    "csv_tables.read_table": (lambda f: csv_tables.read_table(f["log"], required="input"), "required"),
     "logs.repeat_share": (lambda f: logs.repeat_share(Z, 0), "period"),
     "logs.best_period": (lambda f: logs.best_period(Z, -3), "period"),
     "logs.read_log": (lambda f: logs.read_log(f["log"], 2.5), "period"),
     "logs.read_reference": (lambda f: logs.read_reference(f["log"], 0), "period"),
     "logs.write_log": (lambda f: logs.write_log(f["dir"] / "x.csv", Z, Z[:3]), "u, y"),
     "logs.read_input_table": (lambda f: logs.read_input_table(f["log"], True), "period"),
-    "logs.fit_log": (lambda f: logs.fit_log(f["log"], 20, -1, 1), "order"),
-    "logs.fit_data": (lambda f: logs.fit_data(Z, Z, 20, 1, 1.5), "delay"),
-    "logs.check_model": (lambda f: logs.check_model(MODEL, margin=1.5), "margin"),
-    "model_io.model_to_dict": (lambda f: model_io.model_to_dict("model"), "model"),
-    "model_io.save_model": (lambda f: model_io.save_model(None, f["dir"] / "m.json"), "model"),
-    "model_io.model_from_dict": (lambda f: model_io.model_from_dict([1, 2]), "data"),
-    "model_io.load_model": (lambda f: model_io.load_model(f["missing"]), "path"),
-    "model_io.load_nominal": (lambda f: model_io.load_nominal(f["missing"]), "path"),
-    "model_io.fitted_on": (lambda f: model_io.fitted_on(f["missing"]), "path"),
+    "commands.fit_log": (lambda f: commands.fit_log(f["log"], 20, -1, 1), "order"),
+    "commands.fit_data": (lambda f: commands.fit_data(Z, Z, 20, 1, 1.5), "delay"),
+    "stability.check_model": (lambda f: stability.check_model(MODEL, margin=1.5), "margin"),
+    "model_files.model_to_dict": (lambda f: model_files.model_to_dict("model"), "model"),
+    "model_files.save_model": (lambda f: model_files.save_model(None, f["dir"] / "m.json"), "model"),
+    "model_files.model_from_dict": (lambda f: model_files.model_from_dict([1, 2]), "data"),
+    "model_files.load_model": (lambda f: model_files.load_model(f["missing"]), "path"),
+    "model_files.load_nominal": (lambda f: model_files.load_nominal(f["missing"]), "path"),
+    "model_files.fitted_on": (lambda f: model_files.fitted_on(f["missing"]), "path"),
     "nominal.Nominal": (lambda f: nominal.Nominal(Z[:3], Z[:3], Z[:3], Z[:3], periods=0),
                         "periods"),
     "nominal.periodic_mean": (lambda f: nominal.periodic_mean(Z, Z, 0), "period"),
     "nominal.write_nominal": (lambda f: nominal.write_nominal(None, f["dir"] / "n.csv"),
                               "nominal"),
     "nominal.read_nominal": (lambda f: nominal.read_nominal(f["log"], period=-1), "period"),
-    "structure.rule": (lambda f: structure.rule(folds=1), "folds"),
-    "structure.fit_without": (lambda f: structure.fit_without(Z, Z, 20, 1, 1, 1, Z), "held"),
-    "structure.choose_structure": (lambda f: structure.choose_structure(Z, Z, 20, folds=1),
+    "structure_by_prediction.rule": (lambda f: structure_by_prediction.rule(folds=1), "folds"),
+    "structure_by_prediction.fit_without": (lambda f: structure_by_prediction.fit_without(Z, Z, 20, 1, 1, 1, Z), "held"),
+    "structure_by_prediction.choose_by_prediction": (lambda f: structure_by_prediction.choose_by_prediction(Z, Z, 20, folds=1),
                                    "folds"),
     "validation.fit_percent": (lambda f: validation.fit_percent(Z[:3], Z[:4]), "y, y_hat"),
     "validation.lag": (lambda f: validation.lag("model"), "model"),
@@ -167,20 +172,20 @@ CASES = {
     "stability.radius_text": (lambda f: stability.radius_text("one"), "radius"),
     "stability.repetitive_radius": (lambda f: stability.repetitive_radius(MODEL), "controller"),
     "stability.learning_radius": (lambda f: stability.learning_radius(G), "law"),
-    "controller_file.StoredController": (lambda f: controller_file.StoredController(
+    "controller_files.StoredController": (lambda f: controller_files.StoredController(
         "pid", Z[:4], Z[:4], Z[:4], Z[:4], np.zeros((4, 0)), L=0, q_order=0), "law"),
-    "controller_file.controller_to_dict": (lambda f: controller_file.controller_to_dict(CTRL),
+    "controller_files.controller_to_dict": (lambda f: controller_files.controller_to_dict(CTRL),
                                            "ctrl"),
-    "controller_file.save_controller": (lambda f: controller_file.save_controller(
+    "controller_files.save_controller": (lambda f: controller_files.save_controller(
         CTRL, f["dir"] / "c.json"), "ctrl"),
-    "controller_file.checksum": (lambda f: controller_file.checksum([1]), "data"),
-    "controller_file.load_controller_file": (lambda f: controller_file.load_controller_file(
+    "controller_files.checksum": (lambda f: controller_files.checksum([1]), "data"),
+    "controller_files.load_controller_file": (lambda f: controller_files.load_controller_file(
         f["missing"]), "path"),
-    "target.stored": (lambda f: target.stored([np.nan]), "x"),
-    "target.rowwise_dot": (lambda f: target.rowwise_dot(Z, Z), "a, b"),
-    "target.matvec": (lambda f: target.matvec(G, Z), "A, x"),
-    "target.Runtime": (lambda f: target.Runtime(CTRL), "ctrl"),
-    "target.load_controller": (lambda f: target.load_controller(f["missing"]), "path"),
+    "fixed_point.quantised": (lambda f: fixed_point.quantised([np.nan]), "x"),
+    "fixed_point.rowwise_dot": (lambda f: fixed_point.rowwise_dot(Z, Z), "a, b"),
+    "fixed_point.matvec": (lambda f: fixed_point.matvec(G, Z), "A, x"),
+    "runtime.Runtime": (lambda f: runtime.Runtime(CTRL), "ctrl"),
+    "runtime.load_controller": (lambda f: runtime.load_controller(f["missing"]), "path"),
     "export.integer_table": (lambda f: export.integer_table([0.1 + 1e-12, 1.0]), "values"),
     "export.tables": (lambda f: export.tables(CTRL), "ctrl"),
     "export.export": (lambda f: export.export(STORED, "matlab", f["dir"]), "fmt"),
@@ -200,7 +205,7 @@ CASES = {
     "checks.integer": (lambda f: checks.integer("order", "4"), "order"),
     "checks.number": (lambda f: checks.number("margin", 2.0, high=1), "margin"),
     "checks.instance": (lambda f: checks.instance("law", 3, str), "law"),
-    "checks.not_a_model": (lambda f: checks.not_a_model("G", MODEL, "G"), "G"),
+    "ident.not_a_model": (lambda f: ident.not_a_model("G", MODEL, "G"), "G"),
     "checks.callable_": (lambda f: checks.callable_("advance", 3), "advance"),
 }
 

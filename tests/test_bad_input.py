@@ -3,10 +3,13 @@ import numpy as np
 import pytest
 
 import ehlib
-from ehlib import cam, designs, ident, lifted, paper, repetitive as rc
-from ehlib.evaluation import Evaluation, accept, evaluate_input
-from ehlib.params import load_rig_parameters
-from ehlib.procedure import perturbation_experiment, run_iteration
+from ehlib.core import ident, lifted, repetitive as rc
+from ehlib.experiments import designs
+from ehlib.report import paper
+from ehlib.rig.simulator import cam
+from ehlib.core.evaluation import Evaluation, accept, evaluate_input
+from ehlib.rig.params import load_rig_parameters
+from ehlib.experiments.iteration import perturbation_experiment, run_iteration
 
 A = np.array([1.0, -0.5])
 B = np.array([0.5, 0.2])

@@ -1,9 +1,10 @@
-"""The band study's summary (ehlib.studies.band_summary): medians over seeds with their spread."""
+"""The band study's summary (ehlib.report.summaries.band_summary): medians over seeds with their spread."""
 import numpy as np
 import pandas as pd
 
-from ehlib import studies
-from ehlib.params import DATA_DIR
+from ehlib.report import summaries
+from ehlib.studies.jobs import kinds
+from ehlib.files.csv_tables import DATA_DIR
 
 
 def _choice():
@@ -13,18 +14,18 @@ def _choice():
 
 def test_per_seed_rows_are_each_seeds_final_input_and_error_ratio():
     table = _choice()
-    per_seed = studies.band_per_seed(table)
+    per_seed = summaries.band_per_seed(table)
     assert len(per_seed) == table.groupby(["band", "seed"]).ngroups
     row = per_seed.iloc[0]
     cell = table[(table.band == row.band) & (table.seed == row.seed)].set_index("stage")
-    last = f"iteration {studies.ITERATIONS}"
+    last = f"iteration {kinds.ITERATIONS}"
     assert row.rms_ratio == cell.loc[last, "rms_error_um"] / cell.loc["nominal", "rms_error_um"]
     assert row.input_55_95_hz_um == cell.loc[last, "input_55_95_hz_um"]
 
 
 def test_the_summary_gives_each_median_with_the_quartiles_over_seeds():
     table = _choice()
-    per_seed, summary = studies.band_per_seed(table), studies.band_summary(table)
+    per_seed, summary = summaries.band_per_seed(table), summaries.band_summary(table)
     assert list(summary.band) == list(dict.fromkeys(table.band))
     for column in ("rms_ratio", "max_ratio", "input_0_55_hz_um", "input_peak_um", "spool_peak"):
         by_band = per_seed.groupby("band", sort=False)[column]

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ehlib import cam
-from ehlib.procedure import run_baseline
+from ehlib.rig.simulator import cam
+from ehlib.experiments.baseline import run_baseline
 
 
 @pytest.fixture(scope="module")

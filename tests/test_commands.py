@@ -1,7 +1,7 @@
 """The command line for your own machine (issue 27): the nominal of a raw log, the fit with its
 order and delay chosen from data, its quality on a second log, and the checks by their names.
 
-Each command runs in this process (``ehlib.__main__.main``): what a shell shows is its standard
+Each command runs in this process (``ehlib.cli.main``): what a shell shows is its standard
 output and error and its exit status. Findings 1 (no nominal), 2 (no fit quality, no structure
 choice) and 3 (``check`` decides by rounding) each have a test here."""
 import json
@@ -9,8 +9,9 @@ import json
 import numpy as np
 import pytest
 
-from ehlib import ident
-from ehlib.__main__ import main
+from ehlib.core import ident
+from ehlib.files import model_files
+from ehlib.cli import main
 
 PERIOD = 24
 
@@ -74,7 +75,7 @@ def test_auto_chooses_order_and_delay_on_data_the_fit_did_not_use_and_prints_the
     status, out, err = run(capsys, "fit", "--csv", tmp_path / "log.csv", "--period", PERIOD,
                            "--order", "auto", "--delay", "auto", "--out", tmp_path / "m.json")
     assert status == 0, err
-    model = ident.load_model(tmp_path / "m.json")
+    model = model_files.load_model(tmp_path / "m.json")
     assert (model.na, model.nb, model.delay) == (3, 3, 2)
     assert "cross-validation" in out and "chosen" in out
     table = [line for line in out.splitlines() if line.strip().startswith(("1 ", "2 ", "3 "))]
@@ -134,41 +135,42 @@ def test_check_names_each_radius_and_says_undecided_within_its_margin(tmp_path, 
                                              (0.97, "stable"), (1.03, "unstable"),
                                              (0.98, "undecided")])
 def test_the_verdict_at_the_margin(radius, verdict):
-    from ehlib import stability
+    from ehlib.core import stability
 
     assert stability.verdict(radius, margin=0.02) == verdict
 
 
 def test_the_chapters_raw_logs_are_what_their_script_writes():
-    from ehlib import examples, logs
-    from ehlib.params import DATA_DIR
+    from ehlib.files import logs
+    from ehlib.report import known_answers
+    from ehlib.files.csv_tables import DATA_DIR
 
-    N = examples.MACHINE["period"]
-    for name, seed in examples.RAW_LOGS.items():
-        u, y = examples.raw_log(seed)
+    N = known_answers.MACHINE["period"]
+    for name, seed in known_answers.RAW_LOGS.items():
+        u, y = known_answers.raw_log(seed)
         u_log, y_log = logs.read_log(DATA_DIR / f"example_machine_{name}", N)
         assert np.array_equal(u, u_log) and np.array_equal(y, y_log), name
     assert np.array_equal(logs.read_reference(DATA_DIR / "example_machine_lift.csv", N),
-                          examples.lift())
+                          known_answers.lift())
 
 
 def test_the_command_line_gives_the_chapters_model(tmp_path, capsys):
     """Chapter 11 runs nominal and fit --order auto --delay auto on its first raw log; the same
     commands here give the model whose structure and coefficient error the chapter glues."""
-    from ehlib import examples
-    from ehlib.params import DATA_DIR
+    from ehlib.report import known_answers
+    from ehlib.files.csv_tables import DATA_DIR
     from tests.claims import glued_values
 
-    log, N = DATA_DIR / "example_machine_run1.csv", examples.MACHINE["period"]
+    log, N = DATA_DIR / "example_machine_run1.csv", known_answers.MACHINE["period"]
     run(capsys, "nominal", "--csv", log, "--period", N, "--out", tmp_path / "nominal.csv")
     status, _, err = run(capsys, "fit", "--csv", log, "--period", N, "--order", "auto",
                          "--delay", "auto", "--max-order", 4, "--max-delay", 3, "--nominal",
                          tmp_path / "nominal.csv", "--dt", 0.001, "--units", "m,m", "--out",
                          tmp_path / "model.json")
     assert status == 0, err
-    model = ident.load_model(tmp_path / "model.json")
+    model = model_files.load_model(tmp_path / "model.json")
     chapter = glued_values("11-your-own-periodic-system")
     assert (model.na, model.delay) == (chapter["ex_order"], chapter["ex_delay"])
-    true = examples.varying_stiffness_model(N)
-    error = examples.coefficient_error(model, examples.with_orders(true, model.na, model.nb))
+    true = known_answers.varying_stiffness_model(N)
+    error = known_answers.coefficient_error(model, known_answers.with_orders(true, model.na, model.nb))
     assert f"{error:.3f}" == f"{chapter['ex_error']:.3f}"

@@ -17,10 +17,11 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from ehlib import evaluation, ident, learning, lifted, repetitive
-from ehlib.evaluation import Evaluation
-from ehlib.model_io import fitted_on
-from ehlib.target import stored
+from ehlib.core import evaluation, ident, learning, lifted, repetitive
+from ehlib.files import model_files
+from ehlib.core.evaluation import Evaluation
+from ehlib.files.model_files import fitted_on
+from ehlib.core.fixed_point import quantised
 
 LTI = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
 
@@ -451,7 +452,7 @@ def test_one_step_prediction_before_the_delay_has_no_input():
 def test_a_saved_model_keeps_what_it_was_fitted_on(tmp_path):
     path = LTI.save(tmp_path / "m.json", fitted_on={"log": "run1", "samples": 400})
     assert fitted_on(path) == {"log": "run1", "samples": 400}
-    assert ident.load_model(path).B.tolist() == LTI.B.tolist()
+    assert model_files.load_model(path).B.tolist() == LTI.B.tolist()
 
 
 def test_to_tf_when_the_denominator_is_the_longer_polynomial():
@@ -651,7 +652,7 @@ def test_the_smallest_controller_one_point_a_period():
 
 def test_the_q_filter_sums_oldest_sample_first():
     """``inputs`` is u_rep(k) = sum_i q_i x(k - N + i), i ascending, accumulated left to right
-    as the real-time target does (ehlib.target): the same additions in the same order."""
+    as the real-time target does (ehlib.core.fixed_point): the same additions in the same order."""
     c = repetitive.RepetitiveController(LTI, period=20)
     rng = np.random.default_rng(11)
     u_rep, w = rng.standard_normal(60), rng.standard_normal(60)

@@ -9,30 +9,30 @@ import importlib
 
 import pytest
 
-MODULES = ["ehlib.ident", "ehlib.repetitive", "ehlib.lifted", "ehlib.learning",
-           "ehlib.evaluation", "ehlib.target", "ehlib.words", "ehlib.checks", "ehlib.logs",
-           "ehlib.nominal", "ehlib.structure", "ehlib.validation", "ehlib.stability",
-           "ehlib.controller_file", "ehlib.export", "ehlib.harmonics", "ehlib.ledger"]
+MODULES = ["ehlib.core.ident", "ehlib.core.repetitive", "ehlib.core.lifted", "ehlib.core.learning",
+           "ehlib.core.evaluation", "ehlib.core.fixed_point", "ehlib.report.prose", "ehlib.core.checks", "ehlib.files.logs",
+           "ehlib.core.nominal", "ehlib.core.structure_by_prediction", "ehlib.core.validation", "ehlib.core.stability",
+           "ehlib.files.controller_files", "ehlib.deploy.export", "ehlib.core.harmonics", "ehlib.report.ledger"]
 
 #: Public objects whose docstring must hold at least one example.
 DOCUMENTED = {
-    "ehlib.ident": ["fit_arx", "fit_periodic_arx", "prediction_error_stats", "ARXModel",
+    "ehlib.core.ident": ["fit_arx", "fit_periodic_arx", "prediction_error_stats", "ARXModel",
                     "ARXModel.to_tf", "PeriodicARXModel", "held_uniform", "estimate_delay"],
-    "ehlib.repetitive": ["RepetitiveController", "run_repetitive", "feedforward",
+    "ehlib.core.repetitive": ["RepetitiveController", "run_repetitive", "feedforward",
                          "tracking_metrics", "zpetc"],
-    "ehlib.lifted": ["lifted_stability", "monodromy"],
-    "ehlib.learning": ["lifted_operator", "NormOptimalILC", "run_learning", "simulate_on_model",
+    "ehlib.core.lifted": ["lifted_stability", "monodromy"],
+    "ehlib.core.learning": ["lifted_operator", "NormOptimalILC", "run_learning", "simulate_on_model",
                        "step_schedule", "OnlineLearning"],
-    "ehlib.evaluation": ["Evaluation", "evaluate_input", "accept"],
-    "ehlib.target": ["stored", "Runtime"],
-    "ehlib.logs": ["read_log", "read_table", "repeat_share"],
-    "ehlib.nominal": ["periodic_mean", "Nominal"],
-    "ehlib.structure": ["choose_structure", "fit_without"],
-    "ehlib.validation": ["validate", "fit_percent", "free_run"],
-    "ehlib.stability": ["verdict", "radius_text", "repetitive_radius", "learning_radius"],
-    "ehlib.controller_file": ["StoredController"],
-    "ehlib.export": ["integer_table", "export"],
-    "ehlib.checks": ["integer", "number", "instance", "not_a_model", "callable_"],
+    "ehlib.core.evaluation": ["Evaluation", "evaluate_input", "accept"],
+    "ehlib.core.fixed_point": ["stored", "Runtime"],
+    "ehlib.files.logs": ["read_log", "read_table", "repeat_share"],
+    "ehlib.core.nominal": ["periodic_mean", "Nominal"],
+    "ehlib.core.structure_by_prediction": ["choose_structure", "fit_without"],
+    "ehlib.core.validation": ["validate", "fit_percent", "free_run"],
+    "ehlib.core.stability": ["verdict", "radius_text", "repetitive_radius", "learning_radius"],
+    "ehlib.files.controller_files": ["StoredController"],
+    "ehlib.deploy.export": ["integer_table", "export"],
+    "ehlib.core.checks": ["integer", "number", "instance", "not_a_model", "callable_"],
 }
 
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE

@@ -9,8 +9,8 @@ import warnings
 import numpy as np
 import pytest
 
-from ehlib import evaluation, ident, learning, repetitive
-from ehlib.evaluation import Evaluation, accept, batch_standard_error, evaluate_input
+from ehlib.core import evaluation, ident, learning, repetitive
+from ehlib.core.evaluation import Evaluation, accept, batch_standard_error, evaluate_input
 
 
 LTI = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1)

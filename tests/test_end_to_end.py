@@ -9,8 +9,9 @@ import shutil
 import numpy as np
 import pytest
 
-from ehlib import export, ident, logs, target
-from ehlib.__main__ import main
+from ehlib.deploy import export, runtime
+from ehlib.files import logs, model_files
+from ehlib.cli import main
 from tests import crank_follower as cf
 
 PERIODS = 30           # of the closed loop
@@ -36,7 +37,7 @@ def job(tmp_path_factory):
     run("fit", "--csv", d / "run1.csv", "--period", cf.N, "--order", "auto", "--delay", "auto",
         "--nominal", d / "nominal.csv", "--dt", cf.DT, "--units", "V,m", "--out",
         d / "model.json")
-    model = ident.load_model(d / "model.json")
+    model = model_files.load_model(d / "model.json")
     run("fit", "--csv", d / "run2.csv", "--period", cf.N, "--order", model.na, "--delay",
         model.delay, "--out", d / "plant.json")
     run("design", d / "model.json", "--reference", d / "lift.csv", "--plant", d / "plant.json",
@@ -68,7 +69,7 @@ def test_the_fit_reproduces_a_second_log(job, capsys):
 def test_raw_logs_to_a_compiled_controller_well_below_the_nominal_error(job):
     d, _ = job
     python = cf.CrankFollower(seed=7)
-    y_py, u_py = python.run_controller(target.load_controller(d / "ctrl.json").step,
+    y_py, u_py = python.run_controller(runtime.load_controller(d / "ctrl.json").step,
                                        PERIODS * cf.N)
     closed = rms(cf.reference() - y_py.reshape(PERIODS, cf.N)[-LAST:])
     before = nominal_error()
@@ -91,7 +92,7 @@ def test_learning_between_trials_from_the_command_line_lowers_the_error(job):
     d, _ = job
     run("design", d / "model.json", "--reference", d / "lift.csv", "--plant", d / "plant.json",
         "--law", "learning", "--band", 10, "--out", d / "first.json")
-    first = target.load_controller(d / "first.json")
+    first = runtime.load_controller(d / "first.json")
     table = np.array([first.step(0.0) for _ in range(cf.N)])      # the first trial's input
     machine = cf.CrankFollower(seed=9)
     errors = []

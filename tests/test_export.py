@@ -1,16 +1,18 @@
 """A controller out of ehlib and onto a target (issue 27, finding 4): the design of eq. (15) and its
 feedforward as a controller file, exported as integer fixed-point tables with their scale, as
 JSON, CSV and a C99 source with the interface of the issue, and run sample by sample by the
-Python runtime (``ehlib.target.load_controller``) and by the compiled C against the loop of
-:func:`ehlib.repetitive.run_repetitive` over 20 periods."""
+Python runtime (``ehlib.deploy.runtime.load_controller``) and by the compiled C against the loop of
+:func:`ehlib.core.repetitive.run_repetitive` over 20 periods."""
 import json
 import shutil
 
 import numpy as np
 import pytest
 
-from ehlib import controller_file, export, ident, repetitive, target
-from ehlib.__main__ import main
+from ehlib.core import fixed_point as target, ident, repetitive
+from ehlib.deploy import export, runtime
+from ehlib.files import controller_files
+from ehlib.cli import main
 
 PERIOD = 30
 PERIODS = 20
@@ -43,7 +45,7 @@ def designed(tmp_path, nominal_input=None, nominal_output=None):
 
 def reference_loop(ctrl_path, model):
     """The loop of run_repetitive with the controller file's own tables, on the model."""
-    stored = controller_file.load_controller_file(ctrl_path)
+    stored = controller_files.load_controller_file(ctrl_path)
     controller = repetitive.RepetitiveController(model, q_order=stored.q_order)
     assert np.array_equal(controller.W, stored.W)         # the file holds the design's weights
     r_delta = stored.reference - stored.nominal_output
@@ -82,7 +84,7 @@ def test_the_python_runtime_is_the_loop_of_run_repetitive_to_the_last_bit(tmp_pa
     """With a zero nominal the runtime does the very same additions in the same order."""
     model, ctrl = designed(tmp_path)
     stored, loop = reference_loop(ctrl, model)
-    runtime = target.load_controller(ctrl)
+    runtime = runtime.load_controller(ctrl)
     u, _ = closed_loop(runtime.step, model, stored, PERIODS * PERIOD)
     assert np.array_equal(u, loop.input.reshape(-1))
     assert np.any(loop.repetitive != 0)                 # the correction is in it
@@ -94,7 +96,7 @@ def test_the_python_runtime_with_a_nominal_agrees_to_rounding(tmp_path):
     y0 = 2e-3 + 1e-4 * np.cos(2 * np.pi * j / PERIOD)
     model, ctrl = designed(tmp_path, u0, y0)
     stored, loop = reference_loop(ctrl, model)
-    runtime = target.load_controller(ctrl)
+    runtime = runtime.load_controller(ctrl)
     u, _ = closed_loop(runtime.step, model, stored, PERIODS * PERIOD)
     expected = np.tile(stored.nominal_input, PERIODS) + loop.input.reshape(-1)
     np.testing.assert_allclose(u, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
@@ -104,7 +106,7 @@ def test_the_exported_tables_are_integers_with_their_scale(tmp_path):
     _, ctrl = designed(tmp_path)
     assert main(["export", str(ctrl), "--format", "json", "--out", str(tmp_path / "j")]) == 0
     data = json.loads((tmp_path / "j" / "controller.json").read_text())
-    stored = controller_file.load_controller_file(ctrl)
+    stored = controller_files.load_controller_file(ctrl)
     for name, values in (("weights", stored.W), ("feedforward", stored.feedforward),
                          ("reference", stored.reference)):
         table = data["tables"][name]
@@ -132,7 +134,7 @@ def test_the_compiled_c_runs_the_loop_as_the_python_runtime_does(tmp_path):
     compiled = export.compile_c(tmp_path / "c", compiler=compiler)
     stored, loop = reference_loop(ctrl, model)
     u_c, _ = closed_loop(compiled.step, model, stored, PERIODS * PERIOD)
-    u_py, _ = closed_loop(target.load_controller(ctrl).step, model, stored, PERIODS * PERIOD)
+    u_py, _ = closed_loop(runtime.load_controller(ctrl).step, model, stored, PERIODS * PERIOD)
     assert np.array_equal(u_c, u_py)                      # the same arithmetic, bit for bit
     expected = np.tile(stored.nominal_input, PERIODS) + loop.input.reshape(-1)
     np.testing.assert_allclose(u_c, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
@@ -175,10 +177,11 @@ def test_learn_keeps_the_next_input_within_its_bounds_and_refuses_them_with_a_ba
 
 
 def test_a_time_invariant_model_keeps_its_nominal(tmp_path):
-    from ehlib import commands, model_io
+    from ehlib.cli import commands
+    from ehlib.files import model_files
     from tests.test_commands import machine_log
 
     machine_log(tmp_path / "log.csv", 20, seed=3)
     done = commands.fit(tmp_path / "log.csv", 24, 2, 2, tmp_path / "lti.json", lti=True)
-    kept = model_io.load_nominal(done.path)
+    kept = model_files.load_nominal(done.path)
     assert kept.period == 24 and np.array_equal(kept.output, done.nominal.output)

@@ -1,4 +1,4 @@
-"""Every figure ehlib.plots draws is legible in the book at 1280 px: a PNG at most
+"""Every figure ehlib.report.plots draws is legible in the book at 1280 px: a PNG at most
 plots.PNG_WIDTH_IN wide, no text below plots.MIN_FONT_PT, no axes running into each other, no
 legend over the data (plots.legibility_problems). Each plotting function is drawn here from small
 inputs of the shapes the chapters give it (the studies' own CSVs where they are read), and the
@@ -13,9 +13,11 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from ehlib import designs, examples, plots, studies  # noqa: E402
-from ehlib.ident import PeriodicARXModel  # noqa: E402
-from ehlib.params import DATA_DIR  # noqa: E402
+from ehlib.experiments import designs  # noqa: E402
+from ehlib.report import known_answers, plots, summaries
+from ehlib.studies.jobs import jobs as studies, kinds
+from ehlib.core.ident import PeriodicARXModel  # noqa: E402
+from ehlib.files.csv_tables import DATA_DIR  # noqa: E402
 
 N = 200
 J = np.arange(N)
@@ -38,7 +40,7 @@ def _run():
 
 def _iteration(index=1, method="repetitive"):
     """An iteration as result_title, scaling_rms, learning_result and learning_curve read it."""
-    from ehlib.evaluation import Evaluation
+    from ehlib.core.evaluation import Evaluation
 
     error = np.vstack([_signal(1.0, k) for k in range(3)])
     check = Evaluation(error=error, input=np.zeros(N), output=-error.mean(axis=0))
@@ -98,13 +100,13 @@ def _drawings():
     """Name -> a function drawing one figure the way a chapter does."""
     import control
 
-    true = examples.varying_stiffness_model(period=50)
+    true = known_answers.varying_stiffness_model(period=50)
     fitted = PeriodicARXModel(A=true.A * 1.01, B=true.B * 0.98, delay=true.delay)
     se = (np.full((50, true.na), 0.01), np.full((50, true.nb + 1), 0.002))
     grid = pd.DataFrame([{"cycles": c, "noise_um": n, "error": n * 1e-2 / np.sqrt(c)}
                          for n in (1, 5, 20) for c in (10, 30, 100, 300)])
     bands = pd.read_csv(DATA_DIR / "band_study.csv", keep_default_na=False, na_values=[""])
-    cells = studies.map_summary(pd.read_csv(DATA_DIR / "order_map.csv"))
+    cells = summaries.map_summary(pd.read_csv(DATA_DIR / "order_map.csv"))
     case = types.SimpleNamespace(reference=_signal() * 100, in_nom=_signal(105, 2),
                                  nominal_error=_signal(1.5))
     reps = {"the paper's design (order 18)": _reproduction((True, False, False)),
@@ -155,8 +157,8 @@ def _drawings():
                 np.zeros(N), _signal() * 100]),
             {"supply_pressure": 1.86e7, "cavitation_pressure": 0.0}),
         "band_tradeoff": lambda: plots.band_tradeoff(
-            studies.band_summary(bands[bands.set == "choice"]),
-            chosen=studies.band_label(designs.LEARNING_BAND)),
+            summaries.band_summary(bands[bands.set == "choice"]),
+            chosen=kinds.band_label(designs.LEARNING_BAND)),
     }
 
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from ehlib import ident
+from ehlib.core import ident
 
 
 def simulate_arx(A, B, delay, u, noise=None):

@@ -8,9 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ehlib import designs
-from ehlib.evaluation import Evaluation, accept
-from ehlib.procedure import reproduce, reproduce_many
+from ehlib.experiments import designs
+from ehlib.core.evaluation import Evaluation, accept
+from ehlib.experiments.procedure import reproduce
+from ehlib.studies.jobs import reproduce_many
 
 TABLE1 = ["stage", "max_error_um", "rms_error_um", "spectral_radius", "scaling",
           "repeatable_rms_um", "nonrepeatable_rms_um", "accepted", "candidate_max_um",
@@ -167,9 +168,9 @@ def test_acceptance_needs_more_than_the_noise():
 
 
 def test_runs_here_and_on_a_local_cluster_give_the_same_numbers():
-    """reproduce_many in this process and on two Dask worker processes (ehlib.engine): every
+    """reproduce_many in this process and on two Dask worker processes (ehlib.studies.engine): every
     number bit for bit, the rows in job order."""
-    from ehlib.engine import connect
+    from ehlib.studies.engine import connect
 
     jobs = [({"seed": s}, {"seed": s, "iterations": 1}) for s in (5, 6)]
     here = reproduce_many(jobs)
@@ -223,7 +224,7 @@ def test_command_line_reproduce_is_deterministic(tmp_path, headline):
 
 
 def test_command_line_paper_design_runs_end_to_end(tmp_path):
-    from ehlib.__main__ import main       # in this process (the deterministic test runs a child)
+    from ehlib.cli import main       # in this process (the deterministic test runs a child)
 
     assert main(["reproduce", "--out", str(tmp_path), "--seed", "7", "--design", "paper"]) == 0
     table = pd.read_csv(tmp_path / "table1.csv")
@@ -247,7 +248,7 @@ def test_a_failed_scaling_does_not_spoil_the_evaluation_of_a_good_one():
 
 
 def test_seeding_with_a_seed_sequence_does_not_change_it():
-    from ehlib.procedure import _seeds
+    from ehlib.experiments.baseline import child_seeds
 
     parent = np.random.SeedSequence(12)
     first = [s.spawn_key for s in _seeds(parent, 3)]

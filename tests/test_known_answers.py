@@ -3,14 +3,14 @@ the implementation: by hand, from the defining formula, or by brute force."""
 import numpy as np
 import pytest
 
-from ehlib import ident, learning, repetitive, target
-from ehlib.evaluation import Evaluation, accept, batch_standard_error
+from ehlib.core import fixed_point, ident, learning, repetitive
+from ehlib.core.evaluation import Evaluation, accept, batch_standard_error
 
 
 def stored_close(actual, expected):
-    """Equal to the resolution a target stores a table with (ehlib.target.stored)."""
+    """Equal to the resolution a target stores a table with (ehlib.core.fixed_point.quantised)."""
     scale = np.max(np.abs(expected))
-    np.testing.assert_allclose(actual, expected, rtol=0, atol=scale * 2.0 ** -target.TABLE_BITS)
+    np.testing.assert_allclose(actual, expected, rtol=0, atol=scale * 2.0 ** -fixed_point.TABLE_BITS)
 
 
 # --------------------------------------------------------------------------------------------
@@ -161,8 +161,8 @@ def test_a_worse_result_is_refused_for_being_worse_not_for_being_noisy():
 # the rig's encoder
 
 def test_the_rig_reads_on_the_encoders_grid():
-    from ehlib.params import load_rig_parameters
-    from ehlib.rig import Rig
+    from ehlib.rig.params import load_rig_parameters
+    from ehlib.rig.simulator import Rig
 
     resolution = load_rig_parameters()["encoder_resolution"]
     rig = Rig(seed=3)
@@ -198,7 +198,7 @@ def simulate_one_period(controller, plant, u_past, y_past):
 
 @pytest.mark.parametrize("scheduling", ["output", "input"])
 def test_the_monodromy_matrix_is_the_loop_run_from_each_unit_initial_state(scheduling):
-    from ehlib import lifted
+    from ehlib.core import lifted
 
     model = ident.random_periodic_arx(6, 2, 1, delay=1, variation=0.4, seed=2)
     plant = ident.random_periodic_arx(6, 2, 1, delay=1, variation=0.4, seed=3)   # another plant
@@ -273,7 +273,7 @@ def test_the_best_trial_is_the_lowest_running_median():
 
 
 def test_require_stable_refuses_an_unstable_loop_and_only_warns_when_forced():
-    from ehlib import lifted
+    from ehlib.core import lifted
 
     model = ident.random_periodic_arx(6, 2, 1, delay=1, variation=0.4, seed=2)
     c = repetitive.RepetitiveController(model, q_order=1)

@@ -1,9 +1,9 @@
-"""Learning control from the measured error (ehlib.learning): known answers and properties."""
+"""Learning control from the measured error (ehlib.core.learning): known answers and properties."""
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from ehlib import ident, learning, repetitive as rc
+from ehlib.core import ident, learning, repetitive as rc
 
 SETTINGS = settings(max_examples=25, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -39,7 +39,7 @@ def test_one_exact_update_with_vanishing_penalty_and_unit_step_cancels_the_error
     plant = rc.model_plant(model, 40 * 6)
     result = learning.run_learning(plant, law, r_delta, trials=2, hold=3)
     # the second trial runs the updated input: its periods after the first track r_delta
-    # to the resolution the gain is stored in (ehlib.target.stored: 1e-6 of its largest entry)
+    # to the resolution the gain is stored in (ehlib.core.fixed_point.quantised: 1e-6 of its largest entry)
     np.testing.assert_allclose(result.error[4:], 0.0, atol=1e-5)
     assert np.sqrt(np.mean(result.error[1] ** 2)) > 0.1          # the first trial did not
 
@@ -156,7 +156,7 @@ class _DriftingModelRig:
 
 
 def test_the_online_loop_is_stable_on_its_model_and_follows_a_slow_drift():
-    from ehlib.evaluation import evaluate_input
+    from ehlib.core.evaluation import evaluate_input
 
     model = ident.ARXModel(A=np.array([1.0, -0.6]), B=np.array([0.3, 0.1]), delay=1)
     G = learning.lifted_operator(model, 40)
@@ -166,7 +166,7 @@ def test_the_online_loop_is_stable_on_its_model_and_follows_a_slow_drift():
     assert online.spectral_radius(G) < 1
     s = np.linalg.svd(G, compute_uv=False)           # K G has eigenvalues s^2 / (s^2 + mu ||G||^2)
     expected = np.max(np.abs(0.9 - 0.6 * s ** 2 / (s ** 2 + law.penalty)))
-    # to the precision the gain is stored in (ehlib.target.stored): 1e-6 of its largest entry
+    # to the precision the gain is stored in (ehlib.core.fixed_point.quantised): 1e-6 of its largest entry
     assert online.spectral_radius(G) == pytest.approx(expected, rel=1e-6)
     reference = 1e-4 * np.sin(2 * np.pi * np.arange(40) / 40)
     u = np.linalg.solve(G, reference)                   # the exact input: only the drift is left
@@ -275,7 +275,7 @@ def test_the_certificate_is_the_trial_map_and_its_noise_by_their_formulas():
 
 
 def test_a_design_band_is_a_nonnegative_integer_or_none():
-    from ehlib import designs
+    from ehlib.experiments import designs
     from dataclasses import replace
 
     base = designs.design("learning")

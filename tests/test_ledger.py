@@ -1,11 +1,11 @@
-"""The claims ledger (ehlib.ledger, data/claims.csv): the rule, the interval, the quantities, and
+"""The claims ledger (ehlib.report.ledger, data/claims.csv): the rule, the interval, the quantities, and
 the committed ledger against the studies it is computed from."""
 import numpy as np
 import pandas as pd
 import pytest
 
-from ehlib import ledger
-from ehlib.params import DATA_DIR
+from ehlib.report import ledger
+from ehlib.files.csv_tables import DATA_DIR
 
 
 def _read(name):

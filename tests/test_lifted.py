@@ -3,7 +3,7 @@ import control
 import numpy as np
 import pytest
 
-from ehlib import ident, lifted, repetitive as rc
+from ehlib.core import ident, lifted, repetitive as rc
 
 A = np.array([1.0, -1.5, 0.7])
 B = np.array([0.1, 0.15, -0.05])
@@ -83,7 +83,7 @@ def test_the_lifted_check_on_a_plant_of_more_delay_or_lower_order_than_the_model
     """The controller's weights reach back by its own model's orders, not the plant's: on a plant
     with more delay or lower order the monodromy matrix used to be too small (an IndexError).
     Its spectral radius is the loop's decay rate per period, measured by running it."""
-    from ehlib.repetitive import RepetitiveController, model_plant, run_repetitive
+    from ehlib.core.repetitive import RepetitiveController, model_plant, run_repetitive
 
     model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     controller = RepetitiveController(model, period=12)

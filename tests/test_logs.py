@@ -8,7 +8,9 @@ import control
 import numpy as np
 import pytest
 
-from ehlib import ident, logs, model_io
+from ehlib.cli import commands
+from ehlib.core import ident, stability
+from ehlib.files import csv_tables, logs, model_files
 
 PERIOD = 20
 
@@ -48,8 +50,8 @@ def test_a_periodic_model_saves_and_loads_exactly(tmp_path):
     fitted = ident.fit_periodic_arx(u, true_model().simulate(u, noise=noise), PERIOD, 2, 1, 1,
                                     window=1)
     path = fitted.save(tmp_path / "m.json", fitted_on={"log": "run.csv"})
-    assert_same(fitted, ident.load_model(path))
-    assert model_io.fitted_on(path) == {"log": "run.csv"}
+    assert_same(fitted, model_files.load_model(path))
+    assert model_files.fitted_on(path) == {"log": "run.csv"}
 
 
 def test_a_time_invariant_model_saves_and_loads_exactly(tmp_path):
@@ -57,24 +59,24 @@ def test_a_time_invariant_model_saves_and_loads_exactly(tmp_path):
     u = np.random.default_rng(0).standard_normal(300)
     fitted = ident.fit_arx(u, lti.simulate(u) + 1e-3 * np.random.default_rng(1).standard_normal(300),
                            na=2, nb=1, delay=2)
-    assert_same(fitted, ident.load_model(fitted.save(tmp_path / "lti.json")))
-    assert_same(lti, ident.load_model(lti.save(tmp_path / "plain.json")))   # NaN condition number
+    assert_same(fitted, model_files.load_model(fitted.save(tmp_path / "lti.json")))
+    assert_same(lti, model_files.load_model(lti.save(tmp_path / "plain.json")))   # NaN condition number
 
 
 def test_a_file_that_is_not_a_model_or_is_newer_is_a_clear_error(tmp_path):
     (tmp_path / "x.json").write_text('{"hello": 1}')
     with pytest.raises(ValueError, match="not an ehlib model file"):
-        ident.load_model(tmp_path / "x.json")
+        model_files.load_model(tmp_path / "x.json")
     (tmp_path / "y.json").write_text("A,B\n1,2\n")
     with pytest.raises(ValueError, match="not JSON"):
-        ident.load_model(tmp_path / "y.json")
-    data = model_io.model_to_dict(true_model())
-    data["version"] = model_io.VERSION + 1
+        model_files.load_model(tmp_path / "y.json")
+    data = model_files.model_to_dict(true_model())
+    data["version"] = model_files.VERSION + 1
     (tmp_path / "z.json").write_text(json.dumps(data))
     with pytest.raises(ValueError, match="newer than this ehlib reads"):
-        ident.load_model(tmp_path / "z.json")
+        model_files.load_model(tmp_path / "z.json")
     with pytest.raises(ValueError, match="no model file"):
-        ident.load_model(tmp_path / "missing.json")
+        model_files.load_model(tmp_path / "missing.json")
 
 
 def test_to_control_gives_what_python_control_users_expect():
@@ -98,12 +100,12 @@ def test_noise_free_data_give_the_true_coefficients_through_the_command_line(tmp
     done = cli("fit", "--csv", log, "--period", PERIOD, "--order", 2, "--nb", 1, "--delay", 1,
                "--nominal", "none", "--out", tmp_path / "m.json")
     assert done.returncode == 0, done.stderr
-    fitted = ident.load_model(tmp_path / "m.json")
+    fitted = model_files.load_model(tmp_path / "m.json")
     assert np.max(np.abs(fitted.A - model.A)) < 1e-9 and np.max(np.abs(fitted.B - model.B)) < 1e-9
     # the same model as the library gives on the same log
-    assert_same(fitted, logs.fit_log(log, PERIOD, 2, 1, nb=1))
+    assert_same(fitted, commands.fit_log(log, PERIOD, 2, 1, nb=1))
     check = cli("check", tmp_path / "m.json", "--band", 3)
-    radius = logs.check_model(fitted)["repetitive_radius"]
+    radius = stability.check_model(fitted)["repetitive_radius"]
     assert (f"lifted closed-loop spectral radius of the repetitive controller of eq. (15) "
             f"(eq. 16) on m.json: {radius:.4f}: stable") in check.stdout
     assert check.returncode == 0, check.stdout
@@ -123,8 +125,8 @@ def test_a_bad_log_is_a_clear_error_naming_the_problem(tmp_path, edit, message):
     good = write_log(tmp_path / "good.csv", u, model.simulate(u)).read_text().splitlines()
     bad = tmp_path / "bad.csv"
     bad.write_text("\n".join(edit(good)) + "\n")
-    with pytest.raises(logs.LogError, match=message):
-        logs.fit_log(bad, PERIOD, 2, 1, nb=1)
+    with pytest.raises(csv_tables.LogError, match=message):
+        commands.fit_log(bad, PERIOD, 2, 1, nb=1)
 
 
 def test_the_command_line_says_what_is_wrong_with_a_log_and_writes_nothing(tmp_path):
@@ -140,21 +142,21 @@ def test_the_command_line_says_what_is_wrong_with_a_log_and_writes_nothing(tmp_p
 
 
 def test_the_library_core_imports_nothing_of_the_rig_the_procedure_or_the_plots():
-    code = ("import sys, ehlib.ident, ehlib.repetitive, ehlib.lifted, ehlib.learning, "
-            "ehlib.logs, ehlib.model_io, ehlib.nominal, ehlib.structure, ehlib.validation, "
-            "ehlib.stability, ehlib.controller_file, ehlib.export, ehlib.commands; "
+    code = ("import sys, ehlib.core.ident, ehlib.core.repetitive, ehlib.core.lifted, ehlib.core.learning, "
+            "ehlib.files.logs, ehlib.files.model_files, ehlib.core.nominal, ehlib.core.structure_by_prediction, ehlib.core.validation, "
+            "ehlib.core.stability, ehlib.files.controller_files, ehlib.deploy.export, ehlib.cli.commands; "
             "print(' '.join(sorted(m for m in sys.modules if m.startswith('ehlib'))))")
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=True).stdout.split()
-    forbidden = {"ehlib.rig", "ehlib.hydraulics", "ehlib.inner_loop", "ehlib.procedure",
-                 "ehlib.plots", "ehlib.variants", "ehlib.designs", "ehlib.evaluation"}
+    forbidden = {"ehlib.rig.simulator", "ehlib.rig.hydraulics", "ehlib.rig.inner_loop", "ehlib.experiments.procedure",
+                 "ehlib.report.plots", "ehlib.rig.variant_facts", "ehlib.experiments.designs", "ehlib.core.evaluation"}
     assert not forbidden & set(loaded), loaded
 
 
 def test_the_example_plant_is_the_zoh_discretisation_of_its_resonance():
-    from ehlib import examples
+    from ehlib.report import known_answers
 
-    A, B = examples.resonance_arx(2 * np.pi * 40.0, 0.2, 1e-3)
+    A, B = known_answers.resonance_arx(2 * np.pi * 40.0, 0.2, 1e-3)
     w = 2 * np.pi * 40.0
     tf = control.c2d(control.tf([w ** 2], [1, 2 * 0.2 * w, w ** 2]), 1e-3, "zoh")
     np.testing.assert_allclose(A, tf.den[0][0], rtol=1e-12)
@@ -174,7 +176,7 @@ def test_a_blank_line_is_refused_with_its_line_number_not_skipped(tmp_path):
     rows = write_log(tmp_path / "good.csv", u, y).read_text().splitlines()
     bad = tmp_path / "bad.csv"
     bad.write_text("\n".join(rows[:30] + [""] + rows[30:]) + "\n")    # 200 samples: whole periods
-    with pytest.raises(logs.LogError, match=r"line 31: a blank line"):
+    with pytest.raises(csv_tables.LogError, match=r"line 31: a blank line"):
         logs.read_log(bad, PERIOD)
 
 
@@ -183,7 +185,7 @@ def test_a_short_row_is_refused_with_its_line_number(tmp_path):
     rows = write_log(tmp_path / "good.csv", u, y).read_text().splitlines()
     bad = tmp_path / "bad.csv"
     bad.write_text("\n".join(rows[:12] + ["1e-4,"] + rows[13:]) + "\n")
-    with pytest.raises(logs.LogError, match=r"line 13: .*(short|empty)"):
+    with pytest.raises(csv_tables.LogError, match=r"line 13: .*(short|empty)"):
         logs.read_log(bad, PERIOD)
 
 
@@ -205,7 +207,7 @@ def test_a_sample_column_with_a_gap_is_refused_with_its_line(tmp_path):
     rows += ["200,1e-4,1e-6"]                                        # still whole periods
     path = tmp_path / "gap.csv"
     path.write_text("\n".join(rows) + "\n")
-    with pytest.raises(logs.LogError, match=r"line 58: sample 57 follows sample 55: 1 missing"):
+    with pytest.raises(csv_tables.LogError, match=r"line 58: sample 57 follows sample 55: 1 missing"):
         logs.read_log(path, PERIOD)
 
 
@@ -222,7 +224,7 @@ def test_a_log_that_repeats_with_another_period_warns_and_a_sample_column_refuse
     rows = ["sample,input,output"] + [f"{k % true_period},{a!r},{b!r}" for k, (a, b) in
                                       enumerate(zip(u.tolist(), y.tolist()))]
     (tmp_path / "points.csv").write_text("\n".join(rows) + "\n")
-    with pytest.raises(logs.LogError, match="160 points a period.*--period|period 150"):
+    with pytest.raises(csv_tables.LogError, match="160 points a period.*--period|period 150"):
         logs.read_log(tmp_path / "points.csv", 150)
     logs.read_log(tmp_path / "points.csv", 160)          # the right period: read
 

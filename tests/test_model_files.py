@@ -6,7 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from ehlib import ident, model_io
+from ehlib.core import ident
+from ehlib.files import model_files
 
 PERIOD = 12
 
@@ -21,7 +22,7 @@ def periodic(dt=None, units=None):
 
 
 def written(tmp_path, edit, name="m.json"):
-    data = model_io.model_to_dict(periodic(dt=1e-3, units=("V", "m")))
+    data = model_files.model_to_dict(periodic(dt=1e-3, units=("V", "m")))
     edit(data)
     path = tmp_path / name
     path.write_text(json.dumps(data))
@@ -65,35 +66,35 @@ def test_a_model_file_with_a_bad_field_is_refused_naming_file_field_and_point(tm
     as coefficients and NaN failed later naming neither the file nor the point."""
     path = written(tmp_path, edit)
     with pytest.raises(ValueError, match=message):
-        ident.load_model(path)
+        model_files.load_model(path)
 
 
 def test_a_missing_field_is_named(tmp_path):
     path = written(tmp_path, lambda data: data.pop("B"))
     with pytest.raises(ValueError, match=r"m\.json: B: missing"):
-        ident.load_model(path)
+        model_files.load_model(path)
 
 
 def test_sample_time_and_units_are_stored_and_used_by_to_control(tmp_path):
     """Finding 8: a model file held no sample time or units; to_control needed dt by hand."""
     model = periodic(dt=0.5e-3, units=("V", "m"))
-    again = ident.load_model(model.save(tmp_path / "m.json"))
+    again = model_files.load_model(model.save(tmp_path / "m.json"))
     assert again.dt == 0.5e-3 and again.units == ("V", "m")
     lifted = again.to_control()                      # no dt by hand: the stored one
     assert lifted.dt == PERIOD * 0.5e-3
     lti = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1, dt=1e-3,
                          units=("V", "m"))
-    back = ident.load_model(lti.save(tmp_path / "lti.json"))
+    back = model_files.load_model(lti.save(tmp_path / "lti.json"))
     assert back.to_control().dt == 1e-3 and back.units == ("V", "m")
     with pytest.raises(ValueError, match="dt: the model has no sample time"):
         periodic().to_control()
 
 
 def test_a_version_1_file_without_sample_time_still_loads(tmp_path):
-    data = model_io.model_to_dict(periodic())
+    data = model_files.model_to_dict(periodic())
     data["version"] = 1
     for key in ("dt", "units"):
         data.pop(key, None)
     (tmp_path / "old.json").write_text(json.dumps(data))
-    model = ident.load_model(tmp_path / "old.json")
+    model = model_files.load_model(tmp_path / "old.json")
     assert model.dt is None and model.units is None

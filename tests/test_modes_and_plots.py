@@ -1,4 +1,4 @@
-"""Named poles of the rig's linearisation (ehlib.modes) and the figure helpers' new options."""
+"""Named poles of the rig's linearisation (ehlib.rig.modes) and the figure helpers' new options."""
 import io
 import types
 
@@ -9,8 +9,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from ehlib import inner_loop, modes, params, plots  # noqa: E402
-from ehlib.ident import PeriodicARXModel  # noqa: E402
+from ehlib.report import plots  # noqa: E402
+from ehlib.rig.simulator import inner_loop, modes, params
+from ehlib.core.ident import PeriodicARXModel  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +72,7 @@ def test_static_gain_panel_clips_and_marks_spikes():
 
 def fake_iteration():
     """An iteration of two scalings and a nominal measured over two revolutions (metres)."""
-    from ehlib.evaluation import Evaluation
+    from ehlib.core.evaluation import Evaluation
 
     reference = np.zeros(4)
     error = np.array([[1.0, -1.0, 1.0, -1.0], [3.0, -3.0, 3.0, -3.0]]) * 1e-6   # RMS 1 and 3

@@ -103,7 +103,7 @@ def test_no_machine_paths(path):
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
 def test_no_full_precision_float_in_what_is_compared(path):
     """Glued values and checked outputs hold the numbers a reader sees, not a full binary repr
-    (glue keeps six significant digits: ``ehlib.tables.GLUE_DIGITS``)."""
+    (glue keeps six significant digits: ``ehlib.report.tables.GLUE_DIGITS``)."""
     found = []
     for k, cell in enumerate(_load(path)["cells"]):
         checked = "nbval-check-output" in cell.get("metadata", {}).get("tags", [])

@@ -1,6 +1,6 @@
 """One name, one number: a quantity glued in more than one chapter has one value.
 
-Every chapter glues the numbers its prose shows (``ehlib.tables.glue_numbers``). Where two chapters
+Every chapter glues the numbers its prose shows (``ehlib.report.tables.glue_numbers``). Where two chapters
 glue the same name, a reader comparing them expects the same quantity, so the values must be equal;
 two measurements of one quantity that differ (another window, another run, quasi-static against
 tracked) must be glued under distinct names, and the prose says which is which. The committed

@@ -2,8 +2,9 @@
 import numpy as np
 import pytest
 
-from ehlib.procedure import identify_periodic, perturbation_experiment, run_baseline
-from ehlib.rig import Rig
+from ehlib.experiments.baseline import run_baseline
+from ehlib.experiments.iteration import identify_periodic, perturbation_experiment
+from ehlib.rig.simulator import Rig
 
 
 @pytest.fixture(scope="module")

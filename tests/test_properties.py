@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from ehlib import ident, lifted, repetitive as rc, target
+from ehlib.core import fixed_point, ident, lifted, repetitive as rc
 
 SETTINGS = settings(max_examples=25, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -59,10 +59,10 @@ def test_controller_shapes_and_lti_special_case(period, na, nb, delay, seed, sch
     assert ctrl.horizon == period - ctrl.L - 4
     lti = model.point(0)
     a = rc.RepetitiveController(lti, period=period, scheduling=scheduling)
-    # every phase the same weights, the LTI inverse as a target stores it (ehlib.target.stored)
+    # every phase the same weights, the LTI inverse as a target stores it (ehlib.core.fixed_point.quantised)
     assert np.array_equal(a.W, np.tile(a.W[0], (period, 1)))
     np.testing.assert_allclose(a.W[0], a.M[0], rtol=0,
-                               atol=np.max(np.abs(a.M)) * 2.0 ** -target.TABLE_BITS)
+                               atol=np.max(np.abs(a.M)) * 2.0 ** -fixed_point.TABLE_BITS)
     verdict = lifted.lifted_stability(ctrl)
     # the radius is that of the monodromy matrix, its dominant eigenvalues first
     eig = np.linalg.eigvals(lifted.monodromy(ctrl))

@@ -7,7 +7,9 @@ README shows them, so that a README number or verdict is tied to the code.
 """
 import pathlib
 
-from ehlib import cam, designs, ledger, paper, params, tables
+from ehlib.experiments import designs
+from ehlib.report import ledger, paper, tables
+from ehlib.rig.simulator import cam, params
 from tests.claims import glued_values
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -77,7 +79,7 @@ def test_the_summary_in_words_is_the_books():
 
 def test_every_verdict_in_the_readmes_words_is_the_ledgers():
     """The sentences say of each claim what its verdict says (the clause of
-    :data:`ehlib.ledger.SAID` the ledger's verdict chooses), the verdict in italics after it: a
+    :data:`ehlib.report.ledger.SAID` the ledger's verdict chooses), the verdict in italics after it: a
     regenerated ledger whose verdict changes fails here until the sentence is rewritten."""
     claims = ledger.load()
     for name in ledger.SAID:

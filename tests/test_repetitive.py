@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from ehlib import ident, repetitive as rc
+from ehlib.core import ident, repetitive as rc
 
 A = np.array([1.0, -1.5, 0.7])
 B = np.array([0.1, 0.15, -0.05])        # one zero outside the unit circle: ZPETC territory
@@ -81,7 +81,7 @@ def test_block_loop_equals_sample_by_sample_loop():
         e[k] = r[k % N] - y[k]
         kw = k - ctrl.L                      # w(kw) needs e up to kw + L = k
         if kw >= 0:
-            # the weights the controller runs: M as a target stores them (ehlib.target.stored)
+            # the weights the controller runs: M as a target stores them (ehlib.core.fixed_point.quantised)
             w[kw] = sum(ctrl.W[0, l] * e[kw + ctrl.L - l] for l in range(ctrl.M.shape[1])
                         if kw + ctrl.L - l >= 0)
     np.testing.assert_allclose(out.repetitive.ravel(), u_rep, atol=1e-12)

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 import ehlib
-from ehlib import cam, hydraulics, ident, inner_loop, rig
-from ehlib.params import load_rig_parameters
+from ehlib.core import ident
+from ehlib.rig.simulator import cam, hydraulics, inner_loop, simulator
+from ehlib.rig.params import load_rig_parameters
 
 QUIET = dict(encoder_noise=0.0, encoder_resolution=1e-12, pressure_drift_rms=0.0,
              pressure_ripple=0.0)
@@ -82,8 +83,8 @@ def test_halving_the_step_changes_a_second_of_response_by_less_than_the_encoder(
     params = load_rig_parameters(**QUIET)
     u = np.concatenate([cam.reference(9.6e-3)] * 10)          # one second of the cam
     steps = int(params["substeps"])
-    x1 = rig.simulate(u, params=params, substeps=steps).states[:, 7]
-    x2 = rig.simulate(u, params=params, substeps=2 * steps).states[:, 7]
+    x1 = simulator.simulate(u, params=params, substeps=steps).states[:, 7]
+    x2 = simulator.simulate(u, params=params, substeps=2 * steps).states[:, 7]
     assert np.max(np.abs(x1 - x2)) < 0.6e-6
 
 
@@ -94,17 +95,17 @@ def test_pressures_stay_within_supply_on_a_moderate_cam_and_never_below_cavitati
     intensification, physical); no chamber ever goes below the cavitation pressure."""
     params = load_rig_parameters(**QUIET)
     slack = 3 * params["sqrt_regularisation"]
-    rec = rig.simulate(np.tile(cam.reference(5e-3), 10), params=params)
+    rec = simulator.simulate(np.tile(cam.reference(5e-3), 10), params=params)
     pressures = rec.states[:, 4:6]
     assert pressures.min() > -slack and pressures.max() < params["supply_pressure"] + slack
-    rec = rig.simulate(np.tile(cam.reference(9.6e-3), 10), params=params)
+    rec = simulator.simulate(np.tile(cam.reference(9.6e-3), 10), params=params)
     assert rec.states[:, 4:6].min() >= params["cavitation_pressure"] - 1e-6
 
 
 def test_constant_input_settles_to_itself_with_flow_balance():
     params = load_rig_parameters(**QUIET)
     u = np.full(6000, 2.0e-3)
-    rec = rig.simulate(u, params=params)
+    rec = simulator.simulate(u, params=params)
     assert abs(rec.x_am[-1] - 2.0e-3) < 0.6e-6                # unit DC gain of the inner loop
     ds = np.zeros(8)
     p = hydraulics.pack(params)
@@ -176,7 +177,7 @@ def test_the_rig_docstring_example_runs():
 
     finder = doctest.DocTestFinder()
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
-    for test in finder.find(rig.Rig, "Rig", globs={}):
+    for test in finder.find(simulator.Rig, "Rig", globs={}):
         if test.name == "Rig":
             runner.run(test)
     assert runner.tries >= 5 and runner.failures == 0

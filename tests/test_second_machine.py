@@ -15,8 +15,9 @@ import json
 import numpy as np
 import pytest
 
-from ehlib import controller_file, export, target
-from ehlib.__main__ import main
+from ehlib.deploy import export, runtime
+from ehlib.files import controller_files
+from ehlib.cli import main
 from tests.test_commands import PERIOD, machine_log, run
 from tests.test_export import designed
 
@@ -40,8 +41,8 @@ def test_a_controller_file_edited_by_hand_is_refused_by_export_and_by_the_runtim
     status, out, err = run(capsys, "export", bad, "--format", "c", "--out", tmp_path / "c")
     assert status == 2 and "edited.json: checksum: does not match" in err, err
     assert not (tmp_path / "c").exists()
-    with pytest.raises(controller_file.ControllerFileError, match="checksum: does not match"):
-        target.load_controller(bad)
+    with pytest.raises(controller_files.ControllerFileError, match="checksum: does not match"):
+        runtime.load_controller(bad)
 
 
 def test_a_controller_file_without_a_checksum_is_refused(tmp_path):
@@ -49,13 +50,13 @@ def test_a_controller_file_without_a_checksum_is_refused(tmp_path):
     data = json.loads(ctrl.read_text())
     del data["checksum"]
     ctrl.write_text(json.dumps(data))
-    with pytest.raises(controller_file.ControllerFileError, match="checksum: missing"):
-        controller_file.load_controller_file(ctrl)
+    with pytest.raises(controller_files.ControllerFileError, match="checksum: missing"):
+        controller_files.load_controller_file(ctrl)
 
 
 def test_a_controller_that_records_an_unstable_check_is_not_exported(tmp_path):
     _, ctrl = designed(tmp_path)
-    stored = controller_file.load_controller_file(ctrl)
+    stored = controller_files.load_controller_file(ctrl)
     stored.radii = [dict(stored.radii[0], verdict="unstable", radius=1.7)]
     with pytest.raises(ValueError, match="radii: not every recorded check is stable"):
         export.export(stored, "c", tmp_path / "c")
@@ -134,7 +135,7 @@ def test_logs_that_cannot_be_averaged_name_their_file(tmp_path, capsys):
 def test_a_plant_of_another_period_is_named(fitted, capsys):
     machine_log(fitted / "log3.csv", 30, seed=2)
     other = fitted / "other.json"
-    from ehlib import ident
+    from ehlib.core import ident
 
     ident.random_periodic_arx(period=PERIOD - 4, na=3, nb=3, delay=2, seed=1).save(other)
     status, _, err = run(capsys, "check", fitted / "m.json", "--plant", other)

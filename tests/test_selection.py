@@ -1,10 +1,11 @@
-"""The structure of the paper's design chosen from data (ehlib.selection, design paper-selected)."""
+"""The structure of the paper's design chosen from data (ehlib.experiments.structure_by_control, design paper-selected)."""
 import dataclasses
 
 import numpy as np
 import pytest
 
-from ehlib import designs, ident, learning, repetitive, selection, target
+from ehlib.core import fixed_point, ident, learning, repetitive
+from ehlib.experiments import designs, structure_by_control
 
 N = 40
 
@@ -24,7 +25,7 @@ def test_ensemble_error_is_small_on_the_design_model_and_infinite_on_a_diverging
     ff, run = repetitive.feedforward(model, reference(), controller=c)
     assert run.converged
     unstable = dataclasses.replace(model, B=-model.B)          # the learning gain's sign flipped
-    errors = selection.ensemble_error(c, ff, reference(), [model, unstable], cycles=200)
+    errors = structure_by_control.ensemble_error(c, ff, reference(), [model, unstable], cycles=200)
     assert errors[0] < 0.05 * np.sqrt(np.mean(reference() ** 2))
     assert errors[1] == np.inf
 
@@ -39,7 +40,7 @@ def test_the_structure_whose_design_works_on_the_validation_models_is_chosen():
     def validation_fit(order, window):                          # every independent model: the plant
         return true
 
-    chosen = selection.select_structure(fit, validation_fit, reference(),
+    chosen = structure_by_control.choose_by_control(fit, validation_fit, reference(),
                                         candidates=[(4, 0, "output"), (2, 0, "input"),
                                                     (4, 3, "input")])
     assert chosen.chosen == (2, 0, "input")
@@ -52,19 +53,19 @@ def test_the_structure_whose_design_works_on_the_validation_models_is_chosen():
 
 def test_select_structure_refuses_bad_candidates_and_a_choice_of_nothing():
     with pytest.raises(ValueError, match="candidates"):
-        selection.select_structure(None, None, reference(), candidates=[])
+        structure_by_control.choose_by_control(None, None, reference(), candidates=[])
     with pytest.raises(ValueError, match="candidates"):
-        selection.select_structure(None, None, reference(), candidates=[(2, 0, "both")])
+        structure_by_control.choose_by_control(None, None, reference(), candidates=[(2, 0, "both")])
     bad = periodic(2, 2)
     bad = dataclasses.replace(bad, B=-bad.B)
     with pytest.raises(ValueError, match="no candidate"):
-        selection.select_structure(lambda o, w: periodic(2, 2), lambda o, w: bad, reference(),
+        structure_by_control.choose_by_control(lambda o, w: periodic(2, 2), lambda o, w: bad, reference(),
                                    candidates=[(2, 0, "output")])
 
 
 def test_the_design_with_candidates_is_checked():
     d = designs.design("paper-selected")
-    assert d.candidates == selection.CANDIDATES and d.method == "repetitive"
+    assert d.candidates == designs.CANDIDATES and d.method == "repetitive"
     assert {c[2] for c in d.candidates} == {"output", "input"}        # both conventions
     assert min(c[0] for c in d.candidates) == 2 and max(c[0] for c in d.candidates) == 18
     with pytest.raises(ValueError, match="candidates"):
@@ -94,13 +95,13 @@ def test_pooled_fit_equals_the_least_squares_of_the_pooled_equations():
 
 
 def test_an_iteration_of_paper_selected_records_its_choice():
-    from ehlib import procedure
+    from ehlib.experiments import procedure
 
     rep = procedure.reproduce(seed=0, iterations=1, design="paper-selected")
     it = rep.iterations[0]
     t = rep.table1().set_index("stage")
     assert it.selection is not None and it.structure == it.selection.chosen
-    assert it.structure in selection.CANDIDATES
+    assert it.structure in designs.CANDIDATES
     assert it.controller.scheduling == it.structure[2]
     assert it.controller.model.na == it.structure[0]
     row = t.loc["iteration 1"]
@@ -112,24 +113,24 @@ def test_an_iteration_of_paper_selected_records_its_choice():
 
 def test_a_stored_table_is_fixed_point_below_its_full_scale():
     x = np.array([0.75, 0.1, -0.3])
-    np.testing.assert_array_equal(target.stored(x, bits=4), [0.75, 0.125, -0.3125])
+    np.testing.assert_array_equal(fixed_point.quantised(x, bits=4), [0.75, 0.125, -0.3125])
     y = np.array([3.0, -1e-9, 1.0 + 2.0 ** -30])          # full scale 4, steps of 4 * 2^-20
-    s = target.stored(y)
+    s = fixed_point.quantised(y)
     assert s[0] == 3.0 and s[1] == 0.0 and s[2] == 1.0
-    assert np.all(np.abs(s - y) <= 2.0 ** (2 - target.TABLE_BITS) / 2)
-    assert np.array_equal(target.stored(s), s)            # stored once for all
-    np.testing.assert_array_equal(target.stored(np.zeros(3)), np.zeros(3))
+    assert np.all(np.abs(s - y) <= 2.0 ** (2 - fixed_point.TABLE_BITS) / 2)
+    assert np.array_equal(fixed_point.quantised(s), s)            # stored once for all
+    np.testing.assert_array_equal(fixed_point.quantised(np.zeros(3)), np.zeros(3))
     # last-bit differences between two machines fall on the same grid point
     rng = np.random.default_rng(0)
     g = rng.standard_normal(10_000)
-    assert np.array_equal(target.stored(g), target.stored(g * (1 + 1e-15)))
+    assert np.array_equal(fixed_point.quantised(g), fixed_point.quantised(g * (1 + 1e-15)))
     with pytest.raises(ValueError, match="x"):
-        target.stored(np.array([1.0, np.nan]))
+        fixed_point.quantised(np.array([1.0, np.nan]))
 
 
 def test_the_controllers_and_gains_are_stored_as_tables():
     def is_stored(x):
-        return np.array_equal(x, target.stored(x))
+        return np.array_equal(x, fixed_point.quantised(x))
 
     model = periodic(2, 5)
     c = repetitive.RepetitiveController(model)
@@ -149,12 +150,12 @@ def test_the_controllers_and_gains_are_stored_as_tables():
 def test_fixed_order_sums_are_the_products_and_add_left_to_right():
     a = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
     b = np.array([[1.0, 0.0, -1.0], [0.5, 0.5, 0.5]])
-    np.testing.assert_array_equal(target.rowwise_dot(a, b), [-2.0, 7.5])
-    np.testing.assert_array_equal(target.matvec(a, np.array([1.0, -1.0, 2.0])), [5.0, 11.0])
+    np.testing.assert_array_equal(fixed_point.rowwise_dot(a, b), [-2.0, 7.5])
+    np.testing.assert_array_equal(fixed_point.matvec(a, np.array([1.0, -1.0, 2.0])), [5.0, 11.0])
     # left to right: (1e16 + 1) - 1e16 loses the 1, as a left-to-right sum must
     big = np.array([[1e16, 1.0, -1e16]])
-    assert target.matvec(big, np.ones(3))[0] == 0.0
-    assert target.rowwise_dot(big, np.ones((1, 3)))[0] == 0.0
+    assert fixed_point.matvec(big, np.ones(3))[0] == 0.0
+    assert fixed_point.rowwise_dot(big, np.ones((1, 3)))[0] == 0.0
 
 
 def test_the_loop_is_the_per_sample_law_of_eq_15_for_a_periodic_model():
@@ -189,18 +190,19 @@ def test_a_cell_of_the_order_map_reproduces_its_file():
     """Chapter 8 reads data/order_map.csv (`python -m ehlib study order-map`); one cell rerun
     here."""
     import pandas as pd
-    from ehlib import studies
-    from ehlib.params import DATA_DIR
+    from ehlib.report import summaries
+    from ehlib.studies.jobs import jobs, kinds
+    from ehlib.files.csv_tables import DATA_DIR
     from tests.claims import compare_rows
 
     stored = pd.read_csv(DATA_DIR / "order_map.csv")
-    assert len(stored) == len(studies.map_cells()) * len(studies.MAP_SEEDS) * (1 + studies.ITERATIONS)
+    assert len(stored) == len(jobs.map_cells()) * len(kinds.MAP_SEEDS) * (1 + kinds.ITERATIONS)
     key = (8, 100, 300, "input", "none")
     mask = np.ones(len(stored), bool)
     for column, value in zip(["order", "revolutions", "excitation_um", "scheduling", "noise"], key):
         mask &= stored[column] == value
     cell = stored[mask & (stored.seed == 1)].reset_index(drop=True)
-    fresh = studies.map_job((key, 1)).round(4)
+    fresh = jobs.map_job((key, 1)).round(4)
     fresh["verdict"] = fresh["verdict"].replace("", np.nan)
     problems = compare_rows("order_map.csv", cell, fresh,
                             ["max_error_um", "rms_error_um", "candidate_max_um", "candidate_rms_um",
@@ -210,7 +212,8 @@ def test_a_cell_of_the_order_map_reproduces_its_file():
 
 def test_the_map_summary_counts_what_it_says():
     import pandas as pd
-    from ehlib import studies
+    from ehlib.report import summaries
+    from ehlib.studies.jobs import jobs, kinds
 
     rows = []
     for seed, (nominal, second, acc) in enumerate([(50.0, 25.0, (True, False)),
@@ -222,7 +225,7 @@ def test_the_map_summary_counts_what_it_says():
         rows.append(dict(base, stage="iteration 1", rms_error_um=nominal, accepted=acc[0]))
         rows.append(dict(base, stage="iteration 2", rms_error_um=second, accepted=acc[1],
                          max_error_um=2 * second))
-    summary = studies.map_summary(pd.DataFrame(rows))
+    summary = summaries.map_summary(pd.DataFrame(rows))
     assert len(summary) == 1
     assert summary.rms_ratio.iloc[0] == pytest.approx(0.5)      # median of 0.5, 1.0, 0.25
     assert summary.max_ratio.iloc[0] == pytest.approx(0.5)
@@ -231,13 +234,13 @@ def test_the_map_summary_counts_what_it_says():
 
 def test_the_command_line_writes_the_choice_of_every_iteration(tmp_path):
     import pandas as pd
-    from ehlib.__main__ import main
+    from ehlib.cli import main
 
     assert main(["reproduce", "--out", str(tmp_path), "--design", "paper-selected",
                  "--iterations", "1", "--seed", "3"]) == 0
     table = pd.read_csv(tmp_path / "table1.csv")
-    chosen = pd.read_csv(tmp_path / "selection.csv")
-    assert len(chosen) == len(selection.CANDIDATES) and (chosen.iteration == 1).all()
+    chosen = pd.read_csv(tmp_path / "structure_by_control.csv")
+    assert len(chosen) == len(designs.CANDIDATES) and (chosen.iteration == 1).all()
     row = chosen[chosen.chosen].iloc[0]
     assert (row.order, row.window, row.scheduling) == tuple(
         table.loc[1, ["order", "window", "scheduling"]])

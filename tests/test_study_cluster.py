@@ -1,4 +1,4 @@
-"""The study engine on real Dask clusters (ehlib.engine, ehlib.study_runs): no mock.
+"""The study engine on real Dask clusters (ehlib.studies.engine, ehlib.studies.runs): no mock.
 
 * the same rows, bit for bit, on one local worker and on a real scheduler with two worker
   processes started from the environment's `dask` command, and the same study.csv;
@@ -28,9 +28,10 @@ import pandas as pd
 import psutil
 import pytest
 
-from ehlib.__main__ import main
-from ehlib.studies import csv_text
-from ehlib.study_runs import KINDS, Axis, Kind, read_ints, read_names, regenerate
+from ehlib.cli import main
+from ehlib.studies.jobs import csv_text
+from ehlib.cli.study import regenerate
+from ehlib.studies.kinds import KINDS, Axis, Kind, read_ints, read_names
 from tests.toy_study import toy_job
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -45,8 +46,8 @@ TOY = Kind("toy", toy_job,
            lambda j: {"design": j[0], "seed": j[1]}, "toy.csv", "a toy study")
 #: The command line with the toy study registered, for a client run as a process of its own.
 TOY_CLIENT = ("import sys; from tests.test_study_cluster import TOY; "
-              "from ehlib.study_runs import KINDS; KINDS['toy'] = TOY; "
-              "from ehlib.__main__ import main; sys.exit(main(sys.argv[1:]))")
+              "from ehlib.studies.runs import KINDS; KINDS['toy'] = TOY; "
+              "from ehlib.cli import main; sys.exit(main(sys.argv[1:]))")
 
 
 @pytest.fixture

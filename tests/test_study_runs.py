@@ -1,4 +1,4 @@
-"""The study engine (ehlib.engine, ehlib.study_runs, `python -m ehlib study`), without a cluster.
+"""The study engine (ehlib.studies.engine, ehlib.studies.runs, `python -m ehlib study`), without a cluster.
 
 Records keep every value bit for bit; the axes are read and written back as the command line
 spells them; a run folder holds one study and refuses another (other arguments, other code,
@@ -13,11 +13,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ehlib import engine, studies, study_runs
-from ehlib.designs import design
-from ehlib.__main__ import main
-from ehlib.study_runs import (KINDS, Refused, claim, command, format_values, read_bands,
-                              read_ints, resolve)
+from ehlib.studies.jobs import engine, jobs, kinds, runs
+from ehlib.experiments.designs import design
+from ehlib.cli import main
+from ehlib.studies.kinds import KINDS, command, format_values, read_bands, read_ints, resolve
+from ehlib.studies.runs import Refused, claim
 
 
 def test_seed_lists_are_read_and_written_back():
@@ -57,10 +57,10 @@ def test_the_default_jobs_are_the_committed_files_in_their_order():
     def jobs(name, given=None):
         return KINDS[name].jobs(resolve(name, given or {}))
 
-    assert jobs("seeds") == studies.jobs()
-    assert jobs("seeds")[:2] == [(studies.STUDY_DESIGNS[0], 0), (studies.STUDY_DESIGNS[0], 1)]
-    assert jobs("order-map") == [(c, s) for c in studies.map_cells() for s in studies.MAP_SEEDS]
-    assert len(jobs("baseline")) == 4 * len(studies.SEEDS)
+    assert jobs("seeds") == kinds.seed_jobs()
+    assert jobs("seeds")[:2] == [(kinds.STUDY_DESIGNS[0], 0), (kinds.STUDY_DESIGNS[0], 1)]
+    assert jobs("order-map") == [(c, s) for c in jobs.map_cells() for s in kinds.MAP_SEEDS]
+    assert len(jobs("baseline")) == 4 * len(kinds.SEEDS)
     band = jobs("band")
     assert band[:2] == [("choice", 9, 0), ("choice", 9, 1)]
     assert band[-1] == ("fresh", design("learning").band, 1009) and len(band) == 6 * 10 + 10
@@ -142,10 +142,10 @@ def test_a_run_folder_holds_one_study(tmp_path):
 def test_a_record_counts_as_done_only_when_whole_and_done(tmp_path):
     claim(tmp_path, _manifest())
     names = ["000000-a.json", "000001-b.json", "000002-c.json", "000003-d.json"]
-    study_runs.write_record(tmp_path, names[0], {"status": "done", "rows": {}})
-    study_runs.write_record(tmp_path, names[1], {"status": "failed", "error": "x"})
+    runs.write_record(tmp_path, names[0], {"status": "done", "rows": {}})
+    runs.write_record(tmp_path, names[1], {"status": "failed", "error": "x"})
     (tmp_path / "jobs" / names[2]).write_text('{"status": "do')      # cut short by hand
-    assert study_runs.done_jobs(tmp_path, names) == {names[0]}
+    assert runs.done_jobs(tmp_path, names) == {names[0]}
     assert not list((tmp_path / "jobs").glob(".*.tmp"))           # no temporary file left
 
 
@@ -186,7 +186,7 @@ def test_the_scheduler_may_come_from_the_environment(tmp_path, capsys, monkeypat
 
 
 def test_the_command_line_reads_every_kinds_options():
-    assert set(study_runs.axis_options()) == {a.option for k in KINDS.values() for a in k.axes}
+    assert set(kinds.axis_options()) == {a.option for k in KINDS.values() for a in k.axes}
     assert command("seeds", resolve("seeds", {"--designs": "learning", "--seeds": "0-5"})) == (
         "study seeds --designs learning --seeds 0-5")
     assert command("order-map", resolve("order-map", {"--noises": "as built"})).endswith(
@@ -194,16 +194,18 @@ def test_the_command_line_reads_every_kinds_options():
 
 
 def test_the_fingerprint_covers_the_files_ehlib_reads():
-    from ehlib import cam, inner_loop, paper, params
+    from ehlib.files import csv_tables
+    from ehlib.report import paper
+    from ehlib.rig.simulator import cam, inner_loop, params
 
     read = {cam.CAM_FILE, inner_loop.CONTROLLER_FILE, paper.REPORTED_FILE,
             params.PARAMETER_FILE, params.VARIANT_FILE}
-    assert {params.DATA_DIR / name for name in engine.INPUT_FILES} == read
+    assert {csv_tables.DATA_DIR / name for name in engine.INPUT_FILES} == read
     assert len(engine.code_fingerprint()) == 16
 
 
 def test_one_blas_thread_holds_openblas_at_one_thread_and_gives_the_others_back():
-    from ehlib.environment import one_blas_thread, openblas_threads
+    from ehlib.studies.environment import one_blas_thread, openblas_threads
 
     before = openblas_threads()
     assert before                                   # the numpy and scipy wheels ship OpenBLAS

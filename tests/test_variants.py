@@ -6,11 +6,14 @@ baseline is the one long test (a few seconds).
 import numpy as np
 import pytest
 
-from ehlib import Rig, cam, inner_loop, variants
-from ehlib.__main__ import main
-from ehlib.params import (load_rig_parameters, rig_variants, variant_overrides, variant_table,
-                          resolve_parameters)
-from ehlib.procedure import reproduce, run_baseline
+from ehlib.rig.simulator import Rig
+from ehlib.rig.simulator import cam, inner_loop, variant_facts
+from ehlib.studies.jobs import jobs, rig_facts
+from ehlib.cli import main
+from ehlib.rig.params import (load_rig_parameters, rig_variants, variant_overrides,
+                                 variant_table, resolve_parameters)
+from ehlib.experiments.baseline import run_baseline
+from ehlib.experiments.procedure import reproduce
 
 NAMES = list(rig_variants())
 KNOWN = "known: as-built, sized, fast-inner, saturating"
@@ -73,8 +76,8 @@ def test_params_and_variant_together_are_refused():
 
 
 def test_sized_keeps_the_nose_load_below_two_thirds_of_supply():
-    as_built = variants.cam_demand(load_rig_parameters())
-    sized = variants.cam_demand(load_rig_parameters(variant="sized"))
+    as_built = variant_facts.cam_demand(load_rig_parameters())
+    sized = variant_facts.cam_demand(load_rig_parameters(variant="sized"))
     assert as_built["nose_load"] > 0.9                 # today: 94% of supply
     assert sized["nose_load"] <= 0.7                   # design practice: at most about 2/3
     assert sized["spool_demand"] < 1.0                 # and the larger valve still feeds it
@@ -91,7 +94,7 @@ def test_fast_inner_is_faster_within_its_margins():
 
 
 def test_linear_facts_of_the_as_built_rig():
-    facts = variants.linear_facts("as-built")
+    facts = variant_facts.linear_facts("as-built")
     assert facts["hydraulic_frequency_hz"] == pytest.approx(108.8, abs=0.1)
     assert facts["oil_column_frequency_hz"] == pytest.approx(107.5, abs=0.5)
     assert facts["velocity_constant"] == pytest.approx(25.4, abs=0.05)
@@ -105,7 +108,7 @@ def test_linear_facts_of_the_as_built_rig():
 
 
 def test_saturating_baseline_grows_like_the_paper():
-    facts = variants.baseline_facts("saturating")
+    facts = rig_facts.baseline_facts("saturating")
     assert facts["growth"] >= 1.8
     assert facts["tracked_spool_on_stop"] > 0.0        # the spool sits on its stop
 
@@ -128,13 +131,13 @@ def test_a_cell_of_the_variant_study_reproduces_its_file():
     """The chapter reads data/variant_study.csv (`python -m ehlib study variants`); one cell
     rerun here."""
     import pandas as pd
-    from ehlib.params import DATA_DIR
+    from ehlib.files.csv_tables import DATA_DIR
 
     from tests.claims import compare_rows
 
     stored = pd.read_csv(DATA_DIR / "variant_study.csv", keep_default_na=False, na_values=[""])
     cell = stored[(stored.variant == "sized") & (stored.design == "learning") & (stored.seed == 1)]
-    fresh = variants.study_job(("sized", "learning", 1)).round(4)
+    fresh = jobs.variant_job(("sized", "learning", 1)).round(4)
     assert len(cell) == len(fresh) == 3
     fresh["verdict"] = fresh["verdict"].replace("", np.nan)
     # at the precision the chapter shows them (µm to the unit, prediction errors to 0.01 µm),
@@ -158,14 +161,14 @@ def test_command_line_reproduce_runs_on_a_variant(tmp_path):
 def test_a_cell_of_the_seed_study_reproduces_its_file():
     """Chapter 8 reads data/seed_study.csv (`python -m ehlib study seeds`); one cell rerun here."""
     import pandas as pd
-    from ehlib import studies
-    from ehlib.params import DATA_DIR
+    from ehlib.studies.jobs import jobs, kinds
+    from ehlib.files.csv_tables import DATA_DIR
     from tests.claims import compare_rows
 
     stored = pd.read_csv(DATA_DIR / "seed_study.csv")
     cell = stored[(stored.design == "learning") & (stored.seed == 3)].reset_index(drop=True)
-    fresh = studies.seed_job(("learning", 3)).round(4)
-    assert len(cell) == len(fresh) == 1 + studies.ITERATIONS
+    fresh = jobs.seed_job(("learning", 3)).round(4)
+    assert len(cell) == len(fresh) == 1 + kinds.ITERATIONS
     fresh["verdict"] = fresh["verdict"].replace("", np.nan)
     problems = compare_rows("seed_study.csv", cell, fresh,
                             ["max_error_um", "rms_error_um", "nonrepeatable_rms_um",
@@ -175,10 +178,10 @@ def test_a_cell_of_the_seed_study_reproduces_its_file():
 
 def test_the_seed_study_covers_its_jobs():
     import pandas as pd
-    from ehlib import studies
-    from ehlib.params import DATA_DIR
+    from ehlib.studies.jobs import jobs, kinds
+    from ehlib.files.csv_tables import DATA_DIR
 
     stored = pd.read_csv(DATA_DIR / "seed_study.csv")
-    cells = set(studies.jobs())
+    cells = set(kinds.seed_jobs())
     assert set(zip(stored.design, stored.seed)) == cells
-    assert len(stored) == len(cells) * (1 + studies.ITERATIONS)
+    assert len(stored) == len(cells) * (1 + kinds.ITERATIONS)

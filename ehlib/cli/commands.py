@@ -1,15 +1,15 @@
 """The command line's jobs for your own machine, each as a function (``python -m ehlib CMD`` runs
 the function of the same name and prints its result):
 
-* :func:`nominal`: the nominal trajectories of a raw log (:mod:`ehlib.nominal`);
+* :func:`nominal`: the nominal trajectories of a raw log (:mod:`ehlib.core.nominal`);
 * :func:`fit`: the periodic ARX model of eq. (13) about the nominal, its order and delay given or
-  chosen by cross-validation (:mod:`ehlib.structure`), with its sample time and units;
-* :func:`validate`: its one-step and free-run fit on a second log (:mod:`ehlib.validation`);
+  chosen by cross-validation (:mod:`ehlib.core.structure_by_prediction`), with its sample time and units;
+* :func:`validate`: its one-step and free-run fit on a second log (:mod:`ehlib.core.validation`);
 * :func:`design`: the repetitive controller of eq. (15) with its feedforward, or the norm-optimal
-  learning in a band, checked on the model and on a second model (:mod:`ehlib.stability`);
+  learning in a band, checked on the model and on a second model (:mod:`ehlib.core.stability`);
   refused unless every radius is below 1 by the margin;
 * :func:`check`: those radii, by their names, with ``undecided`` within the margin of 1;
-* :func:`export`: the controller as integer tables, JSON, CSV or C (:mod:`ehlib.export`);
+* :func:`export`: the controller as integer tables, JSON, CSV or C (:mod:`ehlib.deploy.export`);
 * :func:`learn`: the norm-optimal update from a measured trial, for learning between trials.
 
 A nominal is named the same way everywhere: ``"mean"`` (the periodic mean of the log at hand),
@@ -49,7 +49,7 @@ HELD = 1e-6
 
 
 def _periodic_mean(u, y, period, log):
-    """:func:`ehlib.nominal.periodic_mean` of a log, its errors naming the file ``log``."""
+    """:func:`ehlib.core.nominal.periodic_mean` of a log, its errors naming the file ``log``."""
     try:
         with np.errstate(over="raise", invalid="raise"):
             return periodic_mean(u, y, period)
@@ -98,15 +98,15 @@ def nominal(csv, period, out):
     Parameters
     ----------
     csv : str or pathlib.Path
-        The raw log (:func:`ehlib.logs.read_log`).
+        The raw log (:func:`ehlib.files.logs.read_log`).
     period : int
         The period N, in samples.
     out : str or pathlib.Path
-        The nominal file to write (:func:`ehlib.nominal.write_nominal`).
+        The nominal file to write (:func:`ehlib.files.nominal_files.write_nominal`).
 
     Returns
     -------
-    ehlib.nominal.Nominal
+    ehlib.core.nominal.Nominal
         The nominal.
 
     Raises
@@ -124,7 +124,7 @@ def nominal(csv, period, out):
 class Fitted:
     """What :func:`fit` made: the ``model``, the file ``path``, the ``nominal`` subtracted and
     ``nominal_source`` (what it is), the log's ``samples``, and ``choice``
-    (:class:`ehlib.structure.StructureChoice`) when the order or the delay was chosen."""
+    (:class:`ehlib.core.structure_by_prediction.StructureChoice`) when the order or the delay was chosen."""
 
     model: object
     path: pathlib.Path
@@ -146,7 +146,7 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
         The period N, in samples.
     order, delay : int or "auto"
         Order n of A (and of B unless ``nb``) and the delay d; ``"auto"``: chosen by the rule
-        of :mod:`ehlib.structure` among orders 1 .. ``max_order`` and delays 1 .. ``max_delay``
+        of :mod:`ehlib.core.structure_by_prediction` among orders 1 .. ``max_order`` and delays 1 .. ``max_delay``
         (from 1: the controller measures a sample's output before it applies that sample's
         command).
     out : str or pathlib.Path
@@ -232,7 +232,7 @@ def validate(model_path, csv, nominal="model", period=None):
 
     Returns
     -------
-    validation : ehlib.validation.Validation
+    validation : ehlib.core.validation.Validation
         The figures, in the log's output unit.
     nominal_source : str
         What the nominal subtracted was.
@@ -271,7 +271,7 @@ def check(model_path, plants=(), band=None, margin=MARGIN, q_order=4, mu=1e-2, s
 
     Returns
     -------
-    list of ehlib.stability.Radius
+    list of ehlib.core.stability.Radius
         One for each law on each model.
 
     Raises
@@ -294,7 +294,7 @@ def check(model_path, plants=(), band=None, margin=MARGIN, q_order=4, mu=1e-2, s
 @dataclass
 class Designed:
     """What :func:`design` made: the controller (``ctrl``, an
-    :class:`ehlib.controller_file.StoredController`), its ``radii``, whether it is
+    :class:`ehlib.files.controller_files.StoredController`), its ``radii``, whether it is
     ``accepted`` (every radius stable within the margin, and a feedforward that converged),
     ``reason`` when it is not, ``path`` (None unless accepted) and ``nominal_source``."""
 
@@ -350,9 +350,9 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     """Design a controller on a model file for a reference and write it, if it passes.
 
     The repetitive law: the controller of eq. (15) on the model and its feedforward by offline
-    simulation of it (:func:`ehlib.repetitive.feedforward`), checked by the lifted radius of
+    simulation of it (:func:`ehlib.core.repetitive.feedforward`), checked by the lifted radius of
     eq. (16) on the model and on ``plant``. The learning law: the norm-optimal learning in the
-    harmonics 0 .. ``band`` (:class:`ehlib.learning.NormOptimalILC`), its first input the one
+    harmonics 0 .. ``band`` (:class:`ehlib.core.learning.NormOptimalILC`), its first input the one
     :data:`FIRST_TRIALS` trials reach on the model, checked by its trial-to-trial radius on the
     model and on ``plant``. Written only when every radius is ``stable`` (below ``1 - margin``).
 
@@ -361,7 +361,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     model_path : str or pathlib.Path
         The periodic model file (its delay at least 1).
     reference : str or pathlib.Path
-        The reference table (:func:`ehlib.logs.read_reference`), in the output's units.
+        The reference table (:func:`ehlib.files.logs.read_reference`), in the output's units.
     out : str or pathlib.Path
         The controller file to write.
     nominal : str, optional
@@ -379,7 +379,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     mu, step : float, optional
         The learning's penalty and step.
     scheduling : {"output", "input"}, optional
-        Eq. (15)'s scheduling (:class:`ehlib.repetitive.RepetitiveController`).
+        Eq. (15)'s scheduling (:class:`ehlib.core.repetitive.RepetitiveController`).
 
     Returns
     -------
@@ -464,7 +464,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
 
 
 def export(ctrl_path, fmt, out):
-    """Export a controller file (:func:`ehlib.export.export`); returns the files written.
+    """Export a controller file (:func:`ehlib.deploy.export.export`); returns the files written.
 
     Parameters
     ----------
@@ -492,7 +492,7 @@ class Learnt:
     """What :func:`learn` made: the ``next_input`` (N,) and the file ``path``, the trial's
     ``trial_rms`` (the RMS of its error averaged over its periods after the first),
     ``predicted_rms`` (the error the model predicts for the next input), the law's ``radius``
-    (:class:`ehlib.stability.Radius`) and ``periods`` used."""
+    (:class:`ehlib.core.stability.Radius`) and ``periods`` used."""
 
     next_input: np.ndarray
     path: pathlib.Path
@@ -505,7 +505,7 @@ class Learnt:
 def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step=0.5,
           margin=MARGIN):
     """The next trial's input from a measured trial: the norm-optimal update of
-    :class:`ehlib.learning.NormOptimalILC` on the model's lifted operator.
+    :class:`ehlib.core.learning.NormOptimalILC` on the model's lifted operator.
 
     The trial log holds one input, repeated every period (checked: its spread between periods
     at most :data:`HELD` of its largest value); the error ``r - y`` is averaged over the
@@ -602,7 +602,7 @@ def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
 
     Returns
     -------
-    ehlib.ident.PeriodicARXModel or ehlib.ident.ARXModel
+    ehlib.core.ident.PeriodicARXModel or ehlib.core.ident.ARXModel
         The fitted model.
 
     Raises

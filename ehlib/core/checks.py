@@ -40,7 +40,7 @@ def integer(name, value, low=None, high=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.checks import integer
+    >>> from ehlib.core.checks import integer
     >>> integer("order", np.int64(4), low=0)
     4
     >>> integer("order", 2.5)
@@ -97,7 +97,7 @@ def number(name, value, low=None, high=None, low_open=False, high_open=False):
 
     Examples
     --------
-    >>> from ehlib.checks import number
+    >>> from ehlib.core.checks import number
     >>> number("margin", 0.02, low=0, high=1, high_open=True)
     0.02
     >>> number("margin", float("nan"))
@@ -145,7 +145,7 @@ def instance(name, value, kinds, hint=""):
 
     Examples
     --------
-    >>> from ehlib.checks import instance
+    >>> from ehlib.core.checks import instance
     >>> instance("label", "x", str)
     'x'
     >>> instance("label", 3, str, hint="give a name")
@@ -184,7 +184,7 @@ def callable_(name, value):
 
     Examples
     --------
-    >>> from ehlib.checks import callable_
+    >>> from ehlib.core.checks import callable_
     >>> callable_("advance", None)
     Traceback (most recent call last):
     ...

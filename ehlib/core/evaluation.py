@@ -3,7 +3,7 @@
 The third step of the paper's successive iteration (Section 1: identification, control design,
 *control performance evaluation*). An :class:`Evaluation` holds the full-reference error
 ``r - x_am`` of several consecutive periods measured on the rig. Its figures are those of Table 1
-(:func:`ehlib.repetitive.tracking_metrics`): the mean over the periods of each period's maximum and
+(:func:`ehlib.core.repetitive.tracking_metrics`): the mean over the periods of each period's maximum and
 RMS error, the repeatable part (RMS of the period-averaged error) and the non-repeatable part
 (RMS of each period's deviation from that average).
 
@@ -76,7 +76,7 @@ class Evaluation:
     n_cycles : int
         Number of periods measured.
     metrics : dict of str to float
-        :func:`ehlib.repetitive.tracking_metrics` over all the periods, m.
+        :func:`ehlib.core.repetitive.tracking_metrics` over all the periods, m.
     repeatable_error : numpy.ndarray, shape (N,)
         The period-averaged error.
 
@@ -140,14 +140,14 @@ def evaluate_input(rig, in_xam, reference, cycles=10, settle=3, online=None):
 
     The first ``settle`` periods (the transient of the change of input) are discarded; the
     next ``cycles`` are returned as an :class:`Evaluation` of the error ``reference - x_am``.
-    With ``online`` (an :class:`ehlib.learning.OnlineLearning`) the input of each period is
+    With ``online`` (an :class:`ehlib.core.learning.OnlineLearning`) the input of each period is
     ``in_xam`` plus the correction learnt from the periods before, starting from none: the
     fixed input operated with its online loop.
 
     Parameters
     ----------
     rig : object
-        Anything with ``advance(in_xam_samples) -> x_am_samples`` (an :class:`ehlib.rig.Rig`);
+        Anything with ``advance(in_xam_samples) -> x_am_samples`` (an :class:`ehlib.rig.simulator.Rig`);
         it runs ``(settle + cycles) * N`` samples in one call.
     in_xam : array_like, shape (N,)
         The input of one period, repeated.
@@ -259,7 +259,7 @@ class Decision:
 #: A decision closer than this to the other verdict, in standard errors of the difference, is on
 #: a knife edge: which side it falls is a matter of the noise of the two measurements. One
 #: standard error. (Rounding once acted like noise too: before the controllers were stored as a
-#: target holds them, ehlib.target, the slack of the same decision moved by up to 1.9 standard
+#: target holds them, ehlib.core.fixed_point, the slack of the same decision moved by up to 1.9 standard
 #: errors between six BLAS kernel sets; now the rig runs the same controller on each, and
 #: data/fp_spread.csv shows no difference at all for seeds 0-4.)
 EDGE = 1.0

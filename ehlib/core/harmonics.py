@@ -24,7 +24,7 @@ def harmonic_part(signal, low, high):
     parts over disjoint bands.
 
     >>> import numpy as np
-    >>> from ehlib.harmonics import harmonic_part
+    >>> from ehlib.core.harmonics import harmonic_part
     >>> j = np.arange(20)
     >>> x = 1.0 + np.cos(2 * np.pi * 3 * j / 20) + 0.5 * np.sin(2 * np.pi * 7 * j / 20)
     >>> bool(np.allclose(harmonic_part(x, 2, 5), np.cos(2 * np.pi * 3 * j / 20)))
@@ -41,7 +41,7 @@ def band_rms(signal, low, high):
     """RMS of :func:`harmonic_part` (the same units as ``signal``).
 
     >>> import numpy as np
-    >>> from ehlib.harmonics import band_rms
+    >>> from ehlib.core.harmonics import band_rms
     >>> j = np.arange(20)
     >>> round(band_rms(np.sin(2 * np.pi * 3 * j / 20), 3, 3), 4)     # 1 / sqrt(2)
     0.7071

@@ -510,7 +510,7 @@ class PeriodicARXModel:
         (``u[0]`` .. ``u[N-1]``), output the N samples of y, state the last na samples of y and
         the last d + nb samples of u before the period; time base ``N * dt``. It is the time-invariant
         system whose transition matrix eq. (16)'s check looks at (for the model alone, without
-        a controller); :func:`ehlib.lifted.lifted_stability` closes the loop around it. ``dt``
+        a controller); :func:`ehlib.core.lifted.lifted_stability` closes the loop around it. ``dt``
         (s) defaults to the model's own sample time; a model without one needs it.
         """
         dt = _sample_time(self, dt)
@@ -574,8 +574,8 @@ def not_a_model(name, value, hint):
     Raises
     ------
     ValueError
-        ``value`` is an :class:`~ehlib.ident.ARXModel` or a
-        :class:`~ehlib.ident.PeriodicARXModel`.
+        ``value`` is an :class:`~ehlib.core.ident.ARXModel` or a
+        :class:`~ehlib.core.ident.PeriodicARXModel`.
 
     Examples
     --------

@@ -27,8 +27,8 @@ The pieces, each one small function or object:
   ``bounds`` the minimisation is solved under :math:`lower \le \Delta in + du \le upper` by
   :func:`scipy.optimize.lsq_linear` (the constrained ILC of the literature).
 * :func:`run_learning` -- the cycle-batch loop on any plant ``advance(k0, delta_in)`` (the rig
-  about its nominal trajectories through :func:`ehlib.repetitive.rig_deviation_plant`, a model
-  through :func:`ehlib.repetitive.model_plant`, or hardware): hold the input for ``hold``
+  about its nominal trajectories through :func:`ehlib.core.repetitive.rig_deviation_plant`, a model
+  through :func:`ehlib.core.repetitive.model_plant`, or hardware): hold the input for ``hold``
   periods, average the error of the periods after the first (the transient), update, repeat.
 * :func:`harmonic_basis` -- the learning band: with ``basis=`` the law learns only inputs in
   the span of the period's harmonics 0..H (basis-function ILC), the exact form of the
@@ -642,8 +642,8 @@ def run_learning(advance, law, r_delta, trials, hold=3, delta_in=None, steps=Non
     ----------
     advance : callable
         ``advance(k0, delta_in_block)`` applies a block of input deviations from sample ``k0``
-        on and returns the output deviations (:func:`ehlib.repetitive.rig_deviation_plant`,
-        :func:`ehlib.repetitive.model_plant`, or your hardware).
+        on and returns the output deviations (:func:`ehlib.core.repetitive.rig_deviation_plant`,
+        :func:`ehlib.core.repetitive.model_plant`, or your hardware).
     law : NormOptimalILC
         The update rule.
     r_delta : array_like, shape (N,)

@@ -66,8 +66,8 @@ def _loop(controller, plant):
 def monodromy(controller, plant=None):
     r"""The monodromy matrix over one period (starting at the point j = 0) of the closed loop.
 
-    ``controller`` is an :class:`ehlib.repetitive.RepetitiveController`, ``plant`` a
-    :class:`ehlib.ident.PeriodicARXModel` (default: the controller's own model, as in the
+    ``controller`` is an :class:`ehlib.core.repetitive.RepetitiveController`, ``plant`` a
+    :class:`ehlib.core.ident.PeriodicARXModel` (default: the controller's own model, as in the
     paper's simulation check; pass another model to check the loop on a different plant).
 
     Parameters
@@ -87,8 +87,8 @@ def monodromy(controller, plant=None):
     Raises
     ------
     ValueError
-        ``controller`` not a :class:`~ehlib.repetitive.RepetitiveController`, ``plant`` not a
-        :class:`~ehlib.ident.PeriodicARXModel`, or the plant's period differs from the
+        ``controller`` not a :class:`~ehlib.core.repetitive.RepetitiveController`, ``plant`` not a
+        :class:`~ehlib.core.ident.PeriodicARXModel`, or the plant's period differs from the
         controller's.
 
     Examples

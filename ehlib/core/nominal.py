@@ -38,7 +38,7 @@ class Nominal:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.nominal import Nominal
+    >>> from ehlib.core.nominal import Nominal
     >>> n = Nominal.zero(4)
     >>> n.period, n.periods, float(n.output.sum())
     (4, 1, 0.0)
@@ -85,7 +85,7 @@ class Nominal:
 def periodic_mean(u, y, period):
     """The nominal of a raw log: its periodic mean and the standard error of each point's mean.
 
-    The log covers whole periods from point 0 (:func:`ehlib.logs.read_log`); the mean at the
+    The log covers whole periods from point 0 (:func:`ehlib.files.logs.read_log`); the mean at the
     point j is over the samples j, j + N, j + 2N, ...; its standard error is the standard
     deviation of those samples (``ddof=1``) over the square root of their number.
 
@@ -110,7 +110,7 @@ def periodic_mean(u, y, period):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.nominal import periodic_mean
+    >>> from ehlib.core.nominal import periodic_mean
     >>> u = np.array([1.0, 2.0, 3.0, 4.0])            # two periods of two points
     >>> n = periodic_mean(u, 10 * u, period=2)
     >>> n.input, n.output, n.periods

@@ -94,7 +94,7 @@ def zpetc(A, B, delay):
     ----------
     A : array_like, shape (na + 1,)
         Denominator of the model in powers of :math:`q^{-1}`, ``A[0] == 1`` (module
-        :mod:`ehlib.ident`).
+        :mod:`ehlib.core.ident`).
     B : array_like, shape (nb + 1,)
         Numerator in powers of :math:`q^{-1}`, not all zero.
     delay : int
@@ -155,7 +155,7 @@ def point_learning_gains(model, omega=0.0):
 class RepetitiveController:
     r"""Gain-scheduled periodic repetitive controller of eq. (15) for a periodic ARX model.
 
-    ``model`` is a :class:`~ehlib.ident.PeriodicARXModel` (or an :class:`~ehlib.ident.ARXModel`
+    ``model`` is a :class:`~ehlib.core.ident.PeriodicARXModel` (or an :class:`~ehlib.core.ident.ARXModel`
     together with ``period``, for the time-invariant controller); ``scheduling`` is ``"output"``
     or ``"input"`` (module docstring). Attributes: ``M`` (N, na+nb+1) the per-point inverses of
     eq. (15), ``W`` the weights applied at each phase, ``L``, ``b`` (N,), ``q`` (the Q taps),
@@ -166,7 +166,7 @@ class RepetitiveController:
     model : PeriodicARXModel or ARXModel
         The identified model; every point needs ``A_j[0] == 1`` and ``B_j`` not all zero.
     period : int, optional
-        The period N; needed with an :class:`~ehlib.ident.ARXModel`, ignored with a periodic one.
+        The period N; needed with an :class:`~ehlib.core.ident.ARXModel`, ignored with a periodic one.
     q_order : int, optional
         Power of the zero-phase filter :math:`0.25\, q + 0.5 + 0.25\, q^{-1}`, an integer >= 0
         (default 4, eq. 15; 0 leaves the filter out).
@@ -410,7 +410,7 @@ def _advanced(advance, k0, block):
 def model_plant(model, n_samples):
     """An ``advance(k0, u)`` for :func:`run_repetitive` that simulates an ARX model.
 
-    ``model`` is an :class:`~ehlib.ident.ARXModel` or :class:`~ehlib.ident.PeriodicARXModel`;
+    ``model`` is an :class:`~ehlib.core.ident.ARXModel` or :class:`~ehlib.core.ident.PeriodicARXModel`;
     the periodic model's point j acts at the samples k with k mod N == j; ``n_samples`` (an
     integer >= 1) is the longest run it is used for.
     """

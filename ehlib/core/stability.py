@@ -4,10 +4,10 @@ Two different radii say whether a design converges:
 
 * the **lifted closed-loop spectral radius** of the repetitive controller of eq. (15) on a plant
   model: the spectral radius of the monodromy matrix of the loop over one period, the test of
-  eq. (16) (:func:`ehlib.lifted.lifted_stability`);
+  eq. (16) (:func:`ehlib.core.lifted.lifted_stability`);
 * the **trial-to-trial spectral radius** of the norm-optimal learning: the spectral radius of the
   map of the learnt input from one trial to the next on a plant model
-  (:meth:`ehlib.learning.NormOptimalILC.spectral_radius`), restricted to the learning band when
+  (:meth:`ehlib.core.learning.NormOptimalILC.spectral_radius`), restricted to the learning band when
   there is one. It is the trial domain's counterpart of eq. (16), not eq. (16). Without a band it
   is 1 up to rounding (the directions the model cannot move are never corrected and never decay),
   so it decides nothing: only a band makes it a check.
@@ -58,7 +58,7 @@ def verdict(radius, margin=MARGIN):
 
     Examples
     --------
-    >>> from ehlib.stability import verdict
+    >>> from ehlib.core.stability import verdict
     >>> verdict(0.95), verdict(1 - 1e-7), verdict(1.5)
     ('stable', 'undecided', 'unstable')
     """
@@ -93,7 +93,7 @@ def radius_text(radius):
 
     Examples
     --------
-    >>> from ehlib.stability import radius_text
+    >>> from ehlib.core.stability import radius_text
     >>> radius_text(0.45213), radius_text(1 - 1.2e-7), radius_text(1 + 1e-6), radius_text(1.0)
     ('0.4521', '1 - 1.2e-07', '1 + 1e-06', '1 exactly')
     """
@@ -146,9 +146,9 @@ def repetitive_radius(controller, plant=None, on="the model", margin=MARGIN):
 
     Parameters
     ----------
-    controller : ehlib.repetitive.RepetitiveController
+    controller : ehlib.core.repetitive.RepetitiveController
         The controller of eq. (15).
-    plant : ehlib.ident.PeriodicARXModel, optional
+    plant : ehlib.core.ident.PeriodicARXModel, optional
         The plant model (default the controller's own model).
     on : str, optional
         The plant model's name, for the message.
@@ -162,7 +162,7 @@ def repetitive_radius(controller, plant=None, on="the model", margin=MARGIN):
     Raises
     ------
     ValueError
-        From :func:`ehlib.lifted.lifted_stability` (a controller or plant of another type, or
+        From :func:`ehlib.core.lifted.lifted_stability` (a controller or plant of another type, or
         another period), or a margin outside [0, 1).
 
     Examples
@@ -186,10 +186,10 @@ def learning_radius(law, G=None, on="the model", margin=MARGIN):
 
     Parameters
     ----------
-    law : ehlib.learning.NormOptimalILC
+    law : ehlib.core.learning.NormOptimalILC
         The learning law (its band, if it has one, restricts the map).
     G : array_like, shape (N, N), optional
-        The plant's lifted operator (:func:`ehlib.learning.lifted_operator`; default the law's).
+        The plant's lifted operator (:func:`ehlib.core.learning.lifted_operator`; default the law's).
     on : str, optional
         The plant model's name.
     margin : float, optional
@@ -203,7 +203,7 @@ def learning_radius(law, G=None, on="the model", margin=MARGIN):
     Raises
     ------
     ValueError
-        ``law`` not a :class:`~ehlib.learning.NormOptimalILC`, ``G`` of another shape, or a
+        ``law`` not a :class:`~ehlib.core.learning.NormOptimalILC`, ``G`` of another shape, or a
         margin outside [0, 1).
 
     Examples
@@ -233,11 +233,11 @@ def learning_radius(law, G=None, on="the model", margin=MARGIN):
 def check_model(model, period=None, mu=1e-2, step=0.5, plants=None, band=None, margin=None,
                 q_order=4, name="the model"):
     """The stability checks of the controllers designed on ``model``, by their names
-    (:mod:`ehlib.stability`), on the model and on each of ``plants``.
+    (:mod:`ehlib.core.stability`), on the model and on each of ``plants``.
 
-    The periodic repetitive controller of eq. (15) (:class:`ehlib.repetitive.RepetitiveController`,
+    The periodic repetitive controller of eq. (15) (:class:`ehlib.core.repetitive.RepetitiveController`,
     Q of order ``q_order``): its lifted closed-loop spectral radius (eq. 16). The norm-optimal
-    learning (penalty ``mu``, ``step``, :class:`ehlib.learning.NormOptimalILC`), restricted to
+    learning (penalty ``mu``, ``step``, :class:`ehlib.core.learning.NormOptimalILC`), restricted to
     the harmonics 0 .. ``band`` when given: its trial-to-trial spectral radius (without a band 1
     up to rounding, so ``undecided``). Each verdict is ``stable`` below ``1 - margin``,
     ``unstable`` above ``1 + margin``, else ``undecided``. On the model itself this is not a
@@ -256,7 +256,7 @@ def check_model(model, period=None, mu=1e-2, step=0.5, plants=None, band=None, m
     band : int, optional
         The learning band.
     margin : float, optional
-        The verdicts' margin (default :data:`ehlib.stability.MARGIN`).
+        The verdicts' margin (default :data:`ehlib.core.stability.MARGIN`).
     q_order : int, optional
         The Q filter's order (4).
     name : str, optional
@@ -265,7 +265,7 @@ def check_model(model, period=None, mu=1e-2, step=0.5, plants=None, band=None, m
     Returns
     -------
     dict
-        ``period, na, nb, delay, margin, radii`` (a list of :class:`ehlib.stability.Radius`),
+        ``period, na, nb, delay, margin, radii`` (a list of :class:`ehlib.core.stability.Radius`),
         ``repetitive_radius``, ``learning_radius`` (on the model itself) and
         ``repetitive_stable``, ``learning_convergent`` (their verdicts are ``stable``).
 

@@ -6,11 +6,11 @@ The rule, one for every log:
 1. the log's periods are split into :data:`FOLDS` consecutive blocks; for each block, every
    candidate structure (order n of A, order m of B, delay d) is fitted point by point by the
    least squares of eq. (13) on the samples of the *other* blocks, about the nominal of those
-   blocks alone (their periodic mean, :mod:`ehlib.nominal`, when the nominal is estimated from
+   blocks alone (their periodic mean, :mod:`ehlib.core.nominal`, when the nominal is estimated from
    the log);
 2. the fitted model runs free over the held-out block (from the input alone, started from the
-   measured samples before it: :func:`ehlib.validation.free_run`), and its fit % there is the
-   block's score (:func:`ehlib.validation.fit_percent`);
+   measured samples before it: :func:`ehlib.core.validation.free_run`), and its fit % there is the
+   block's score (:func:`ehlib.core.validation.fit_percent`);
 3. a candidate's figure is the mean score over the blocks, with its standard error (their spread
    over the square root of their number); the chosen structure is the one with the fewest
    parameters (n + m + 1; between equals, the higher mean) whose mean lies within one standard
@@ -80,7 +80,7 @@ def fit_without(u, y, period, na, nb, delay, held, window=0):
     """Eq. (13) fitted on every sample of ``(u, y)`` except those ``held`` out (a boolean mask):
     each point's least squares over its equations outside the mask (the regressors may reach
     into it: they are measured samples); ``window`` pools the points j - w .. j + w as
-    :func:`ehlib.ident.fit_periodic_arx` does.
+    :func:`ehlib.core.ident.fit_periodic_arx` does.
 
     Parameters
     ----------

@@ -43,7 +43,7 @@ def fit_percent(y, y_hat):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.validation import fit_percent
+    >>> from ehlib.core.validation import fit_percent
     >>> y = np.array([1.0, -1.0, 1.0, -1.0])
     >>> fit_percent(y, y), fit_percent(y, 0.5 * y), fit_percent(y, np.zeros(4))
     (100.0, 50.0, 0.0)
@@ -106,7 +106,7 @@ def free_run(model, u, y, start):
     --------
     >>> import numpy as np
     >>> from ehlib import ident
-    >>> from ehlib.validation import free_run
+    >>> from ehlib.core.validation import free_run
     >>> m = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([1.0]), delay=1)
     >>> u = np.ones(6)
     >>> y = m.simulate(u)

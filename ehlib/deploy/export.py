@@ -1,8 +1,8 @@
 """A controller file exported as a real-time target holds it (``python -m ehlib export``).
 
 Every table becomes integers with a power-of-two scale, ``value = integer * 2**exponent``, exact:
-the tables of a controller file are on their fixed-point grid (:func:`ehlib.target.stored`,
-:data:`ehlib.target.TABLE_BITS` fractional bits below the table's full scale), so the integers
+the tables of a controller file are on their fixed-point grid (:func:`ehlib.core.fixed_point.quantised`,
+:data:`ehlib.core.fixed_point.TABLE_BITS` fractional bits below the table's full scale), so the integers
 fit in 32 bits and the scale reproduces each value to the last bit. Three formats:
 
 * ``json``: ``controller.json``, every table as ``{"integers": [...], "exponent": e, "scale":
@@ -21,7 +21,7 @@ fit in 32 bits and the scale reproduces each value to the last bit. Three format
   the output measured at that sample, and returns the command to apply at that sample (nominal
   + feedforward + repetitive correction). The caller provides the state's memory,
   ``ehlib_state_size()`` bytes aligned for a ``double``. The arithmetic is the one of
-  :class:`ehlib.target.Runtime`, term by term in the same order; compiled without contraction of
+  :class:`ehlib.deploy.runtime.Runtime`, term by term in the same order; compiled without contraction of
   multiply-adds (C99's default, ``-std=c99``) on an IEEE-754 machine it gives the same commands
   to the last bit. A measurement that is NaN gives a NaN command: check the sensor before the
   call.
@@ -55,9 +55,9 @@ def integer_table(values, bits=TABLE_BITS):
     Parameters
     ----------
     values : array_like
-        A table on its fixed-point grid (:func:`ehlib.target.stored` with ``bits``).
+        A table on its fixed-point grid (:func:`ehlib.core.fixed_point.quantised` with ``bits``).
     bits : int, optional
-        Its fractional bits below the full scale (default :data:`ehlib.target.TABLE_BITS`).
+        Its fractional bits below the full scale (default :data:`ehlib.core.fixed_point.TABLE_BITS`).
 
     Returns
     -------
@@ -74,7 +74,7 @@ def integer_table(values, bits=TABLE_BITS):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.export import integer_table
+    >>> from ehlib.deploy.export import integer_table
     >>> integer_table(np.array([0.75, 0.125, -0.3125]), bits=4)
     (array([12,  2, -5]), -4)
     """
@@ -88,7 +88,7 @@ def integer_table(values, bits=TABLE_BITS):
     ints = np.round(np.ldexp(x, -exponent))
     if not np.array_equal(np.ldexp(ints, exponent), x):
         raise ValueError("values: not on the fixed-point grid of a stored table "
-                         "(ehlib.target.stored)")
+                         "(ehlib.core.fixed_point.quantised)")
     return ints.astype(np.int64), exponent
 
 
@@ -138,8 +138,8 @@ def export(ctrl, fmt, folder):
     --------
     >>> import pathlib, tempfile
     >>> import numpy as np
-    >>> from ehlib.controller_file import StoredController
-    >>> from ehlib.export import export
+    >>> from ehlib.files.controller_files import StoredController
+    >>> from ehlib.deploy.export import export
     >>> z = np.zeros(4)
     >>> c = StoredController("learning", z + 1, z, z, z, np.zeros((4, 0)), L=0, q_order=0)
     >>> [p.name for p in export(c, "c", tempfile.mkdtemp())]

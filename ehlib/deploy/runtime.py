@@ -14,7 +14,7 @@ class Runtime:
 
     ``step(measured_output)`` is called once a sample, from point 0 of the period after
     construction or :meth:`init`, with the output measured at that sample; it returns the command
-    to apply at that sample. For the repetitive law (eq. 15, :mod:`ehlib.controller_file`), with
+    to apply at that sample. For the repetitive law (eq. 15, :mod:`ehlib.files.controller_files`), with
     j = k mod N, the weights W, the preview L and the Q taps q of reach h::
 
         e(k)     = r[j] - y(k)
@@ -23,13 +23,13 @@ class Runtime:
         command  = in_nom[j] + (ff[j] + u_rep(k))
 
     each sum accumulated from its first term to its last, the same additions in the same order
-    as :func:`ehlib.repetitive.run_repetitive` makes them (with a zero nominal the commands are
+    as :func:`ehlib.core.repetitive.run_repetitive` makes them (with a zero nominal the commands are
     equal to the last bit); samples before the first are zero. The learning law returns
     ``in_nom[j] + ff[j]``.
 
     Parameters
     ----------
-    ctrl : ehlib.controller_file.StoredController
+    ctrl : ehlib.files.controller_files.StoredController
         The controller.
 
     Attributes
@@ -45,8 +45,8 @@ class Runtime:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.controller_file import StoredController
-    >>> from ehlib.target import Runtime
+    >>> from ehlib.files.controller_files import StoredController
+    >>> from ehlib.core.fixed_point import Runtime
     >>> table = np.array([1.0, 2.0, 3.0])
     >>> c = StoredController("learning", table, 0 * table, 0 * table, 0.5 * table,
     ...                      np.zeros((3, 0)), L=0, q_order=0)
@@ -110,7 +110,7 @@ def load_controller(path):
     Parameters
     ----------
     path : str or pathlib.Path
-        The controller file (:mod:`ehlib.controller_file`).
+        The controller file (:mod:`ehlib.files.controller_files`).
 
     Returns
     -------
@@ -120,6 +120,6 @@ def load_controller(path):
     ------
     ValueError
         The file is missing or not a valid controller file
-        (:func:`ehlib.controller_file.load_controller_file`).
+        (:func:`ehlib.files.controller_files.load_controller_file`).
     """
     return Runtime(load_controller_file(path))

@@ -6,7 +6,7 @@ state, and keep the steady-state input and output as the nominal trajectories of
 method (:func:`run_baseline`).
 
 Steady state and averaging: the loop runs ``cycles`` periods; the figures are taken over the last
-``average`` of them (:func:`ehlib.repetitive.tracking_metrics`): the maximum and RMS error of each
+``average`` of them (:func:`ehlib.core.repetitive.tracking_metrics`): the maximum and RMS error of each
 of those cycles, averaged, as the paper reports a period's error. The nominal trajectories are the
 input and the measured output averaged over the same cycles.
 """
@@ -57,7 +57,7 @@ class TrackingCase:
 
     @property
     def evaluation(self):
-        """The last ``average`` cycles as an :class:`ehlib.evaluation.Evaluation` (about zero,
+        """The last ``average`` cycles as an :class:`ehlib.core.evaluation.Evaluation` (about zero,
         the loop's error is the full-reference error)."""
         return Evaluation(error=self.loop.error[-self.average:], input=self.in_nom,
                           output=self.x_nom)
@@ -95,7 +95,7 @@ def identify_lti(rig, amplitude=300e-6, m_cycle=100, order=18, delay=None, hold=
                  in_nom=None):
     """Excite the rig about ``in_nom`` (default zero) and fit an LTI ARX model (eq. 11).
 
-    ``delay`` None estimates d from the same data (:func:`ehlib.ident.estimate_delay`).
+    ``delay`` None estimates d from the same data (:func:`ehlib.core.ident.estimate_delay`).
     Returns ``(model, excitation, response)`` where the model maps the input deviation to the
     output deviation; with ``in_nom`` None the deviations are the absolute signals.
     """

@@ -9,14 +9,14 @@ new input (Sections 5-7), by one of two methods, each a strategy object of
   runs online on the rig with the feedforward found by simulating it offline on the identified
   model, for the perturbed reference ``s (r - x_nom)`` at each scaling s tried; the best run on
   the rig is the iteration's result.
-* ``"learning"`` -- beyond the paper (:mod:`ehlib.learning`): the identified model gives only the
+* ``"learning"`` -- beyond the paper (:mod:`ehlib.core.learning`): the identified model gives only the
   learning direction, through its lifted one-period operator; the input is learnt from the error
   the rig measures, trial by trial, with the norm-optimal update.
 
 ``paper-selected`` is the paper's method with the one choice the paper leaves open made from data
 in every iteration: the structure of the models (order 2-18, window 0 or 3, output or input
 scheduling of eq. 15) chosen by what each candidate's controller and feedforward do on the models
-identified from the independent validation run (:mod:`ehlib.selection`, where the rule and the
+identified from the independent validation run (:mod:`ehlib.experiments.structure_by_control`, where the rule and the
 measurements behind it are). On seeds 0-9 (seeds 0-7 are the book's seed study) its median error
 after two iterations was 0.53 of the nominal RMS and 0.57 of the maximum, iteration 1 accepted on
 9 of 10; on fresh seeds 1000-1009, never used for a choice, 0.52 and 0.57, iteration 1 accepted
@@ -40,12 +40,12 @@ learning design's, with their reasons:
 * ``rho = 0``: an input penalty (1e-3, 3e-3 tried) bounds the input but leaves the error of the
   low-gain directions, which is most of it;
 * steps falling from 0.5 to 0.1 over 90 trials of 3 periods in the first iteration: fast far from
-  the floor, averaging the noise near it (:func:`ehlib.learning.step_schedule`); from the second
+  the floor, averaging the noise near it (:func:`ehlib.core.learning.step_schedule`); from the second
   on, which start near the floor, steps from 0.3 to 0.05 over 50 trials of 6 periods (5 averaged),
   as the paper refines its excitation from 300 to 100 µm: with the first plan the repeatable
   error left after six iterations exceeded 1.2 times the non-repeatable one on 2 of 6 seeds, with
   this one on none of 12;
-* ``online = 0.6``, ``online_forget = 0.9`` (:class:`ehlib.learning.OnlineLearning`): the
+* ``online = 0.6``, ``online_forget = 0.9`` (:class:`ehlib.core.learning.OnlineLearning`): the
   result runs with a loop that learns from the last revolution, through the same gain. The rig's
   non-repeatable error at the nose is correlated 0.74-0.78 from one revolution to the next (its
   supply drifts slowly), so the loop follows part of it. On seeds 0-9 the median error after
@@ -56,11 +56,11 @@ learning design's, with their reasons:
   beyond the noise (a valve on its stop winds it up: the ``saturating`` rig), the fixed input is
   evaluated instead;
 * ``band = 20`` (:data:`LEARNING_BAND`): the input is learnt in cam harmonics 0-20 only (up to
-  200 Hz; :func:`ehlib.learning.harmonic_basis`), by the learning law and its online loop. The
+  200 Hz; :func:`ehlib.core.learning.harmonic_basis`), by the learning law and its online loop. The
   ILC literature's robustness filter, made exact as a basis (basis-function ILC): what the
   learning put above the band did not lower the error and is noise and model error fed back,
   and with the band the convergence check on the validation model certifies the whole learnt
-  input (:func:`ehlib.learning.certificate`). Chosen on seeds 0-9 (``scripts/band_study.py``,
+  input (:func:`ehlib.core.learning.certificate`). Chosen on seeds 0-9 (``scripts/band_study.py``,
   ``data/band_study.csv``, chapter 8's trade-off figure) among harmonics 0-9, 0-12, 0-15, 0-20,
   0-30 and no band: 0-20 gave the lowest median error after two iterations, RMS and maximum.
   Cutting at harmonic 9 leaves the neighbourhood of the oil-column mode (95-125 Hz), where the
@@ -68,7 +68,7 @@ learning design's, with their reasons:
 * ``select="best"``: the iteration's input is the trial input with the lowest running-median
   error, not the last one, which guards against a learning that wanders off late;
 * results evaluated over 100 revolutions, against the nominal measured afresh over 100
-  (:func:`ehlib.evaluation.accept`, batch means of 10); an accepted result is measured again over
+  (:func:`ehlib.core.evaluation.accept`, batch means of 10); an accepted result is measured again over
   120 for the table (a drift of the supply can last a second, so a short window can be an unlucky
   one). With 60 and 40 revolutions the noise margins were so wide that a mediocre first result
   stayed in force on 2 of 12 seeds for six iterations;
@@ -105,9 +105,9 @@ class Design:
     order: int = 2                   # na of the ARX models (and nb unless given)
     nb: int | None = None
     window: int = 0                  # pooled neighbouring points in eq. (13), 0 = the paper
-    scheduling: str = "output"       # eq. (15)'s convention (ehlib.repetitive), repetitive method
+    scheduling: str = "output"       # eq. (15)'s convention (ehlib.core.repetitive), repetitive method
     # the structure chosen from data in every iteration among these (order, window, scheduling)
-    # triples (ehlib.selection); empty: the fixed order, window and scheduling above
+    # triples (ehlib.experiments.structure_by_control); empty: the fixed order, window and scheduling above
     candidates: tuple = ()
     excitations: tuple = (300e-6, 100e-6)   # perturbation amplitude of iteration 1, 2 (and later)
     m_cycle: int = 100               # identification cycles (paper: 100)
@@ -129,7 +129,7 @@ class Design:
     online: float = 0.0              # gain of the online loop run with the result (0: none)
     online_forget: float = 0.9       # its factor on the previous correction
     # the learning band: the highest cam harmonic the input is learnt in (None: every one),
-    # for the learning law and its online loop (ehlib.learning.harmonic_basis)
+    # for the learning law and its online loop (ehlib.core.learning.harmonic_basis)
     band: int | None = None
 
     def __post_init__(self):
@@ -220,7 +220,7 @@ DESIGNS = {d.name: d for d in (
     Design("paper-selected", "the paper's method with its model chosen from data: periodic "
            "models (eq. 13) and repetitive control (eq. 15) + offline feedforward, scalings tried "
            "on the rig, the order, window and scheduling chosen in every iteration by the "
-           "design's error on models from the independent validation run (ehlib.selection)",
+           "design's error on models from the independent validation run (ehlib.experiments.structure_by_control)",
            "repetitive", order=18, window=0, candidates=CANDIDATES),
     Design("low-order-rc", "the paper's repetitive control (eq. 15) from order 2 periodic "
            "models fitted on a window of +-3 points", "repetitive", **_LOW_ORDER),

@@ -5,7 +5,7 @@ the models identified from it (:func:`identify_periodic`, eq. 13 and eq. 11), th
 of a design (:func:`run_iteration`): identification, validation run, the design's step (the
 repetitive controller of eq. (15) with its feedforward and scalings, or learning from the
 measured error), the result evaluated on the rig and accepted only beyond the noise
-(:func:`ehlib.evaluation.accept`). :mod:`ehlib.procedure` runs the successive iterations.
+(:func:`ehlib.core.evaluation.accept`). :mod:`ehlib.experiments.procedure` runs the successive iterations.
 """
 from __future__ import annotations
 
@@ -51,7 +51,7 @@ class PerturbationData:
 
     def x_nom_standard_error(self):
         """RMS over the period of the standard error of x_nom (m), by batch means
-        (:func:`ehlib.evaluation.batch_standard_error`); NaN when x_nom was given, not measured."""
+        (:func:`ehlib.core.evaluation.batch_standard_error`); NaN when x_nom was given, not measured."""
         if self.nominal_output.shape[0] == 0:
             return float("nan")
         return float(np.sqrt(np.mean(batch_standard_error(self.nominal_output) ** 2)))
@@ -181,13 +181,13 @@ class Iteration:
     ``candidate_input`` is the input the iteration produced and ``candidate`` its evaluation on
     the rig as a fixed input (None when the design failed on the rig); ``decision`` compares it
     with ``nominal_check``, the nominal measured afresh on the same rig at the start of the
-    iteration (:func:`ehlib.evaluation.accept`). An accepted input is measured once more,
+    iteration (:func:`ehlib.core.evaluation.accept`). An accepted input is measured once more,
     independently, as ``report``: the figures Table 1 shows (the decision's own measurement would
     be biased low, since a lucky one is likelier to pass). ``spectral_radius`` is the design's stability figure on its
     own model, ``validation_spectral_radius`` the same loop on the model identified from the
     independent validation run: eq. (16) of the lifted repetitive loop for the repetitive method,
     the trial-to-trial map of the input ``I - step (K G + L)`` for the learning method
-    (:meth:`ehlib.learning.NormOptimalILC.spectral_radius`).
+    (:meth:`ehlib.core.learning.NormOptimalILC.spectral_radius`).
     """
 
     index: int
@@ -202,10 +202,10 @@ class Iteration:
     validation_spectral_radius: float
     candidate_input: np.ndarray = None
     candidate: Evaluation = None
-    decision: object = None                # ehlib.evaluation.Decision
+    decision: object = None                # ehlib.core.evaluation.Decision
     report: Evaluation = None              # the accepted input measured again
     controller: repetitive.RepetitiveController = None    # repetitive method
-    lifted: object = None                  # ehlib.lifted.LiftedStability (repetitive method)
+    lifted: object = None                  # ehlib.core.lifted.LiftedStability (repetitive method)
     runs: list = field(default_factory=list)               # repetitive method, one per scaling
     law: learning.NormOptimalILC = None    # learning method
     online: learning.OnlineLearning = None  # learning method: the online loop run with the result
@@ -217,7 +217,7 @@ class Iteration:
     steps: np.ndarray = None               # learning method: the step of each trial
     certificate: object = None             # learning method: learning.Certificate on the
     #                                        validation model (None without one)
-    selection: object = None               # ehlib.selection.Selection (a design with candidates)
+    selection: object = None               # ehlib.experiments.structure_by_control.Selection (a design with candidates)
     failure: str = ""
 
     @property
@@ -271,7 +271,7 @@ class Iteration:
             "feedforward cycles": r.feedforward_cycles} for r in self.runs]).set_index("scaling")
 
     def structure_table(self):
-        """A design that chose its structure: every candidate's criterion (:mod:`ehlib.selection`)
+        """A design that chose its structure: every candidate's criterion (:mod:`ehlib.experiments.structure_by_control`)
         beside what prediction would have chosen, the one-step prediction error (eq. 14, RMS over
         the period, µm) of the candidate's model on the independent validation run
         (``held_out_prediction_um``). One row per candidate; None for a fixed structure."""
@@ -301,10 +301,10 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
     The rig (seeded from ``seed``) runs the nominal input: ``x_nom`` is measured, the perturbation
     experiment of Section 4 identifies the models (eq. 13, and eq. 11 for a time-invariant one),
     and a second, independent excitation run about the same nominal identifies the validation
-    models. The design (:mod:`ehlib.designs`) then produces a new input: the best scaled run of
+    models. The design (:mod:`ehlib.experiments.designs`) then produces a new input: the best scaled run of
     the repetitive controller (eq. 15) with its feedforward, or the input learnt from the measured
     error. That result is evaluated on the rig and accepted only if it beats ``nominal`` by more
-    than the noise (:func:`ehlib.evaluation.accept`; ``guard=False`` accepts any result that ran).
+    than the noise (:func:`ehlib.core.evaluation.accept`; ``guard=False`` accepts any result that ran).
     Never raises for a design that fails on the rig: the failure is recorded. Returns an
     :class:`Iteration`.
     """
@@ -391,7 +391,7 @@ def _without_online(it, rig):
 def design_by_order(data, delay, r_delta, orders):
     """The paper's design on its own model for each model order (window 0, output scheduling):
     one row an order, the median over the points of the learning gain at DC that the
-    normalisation of eq. (15) leaves (:func:`ehlib.repetitive.point_learning_gains`), the points
+    normalisation of eq. (15) leaves (:func:`ehlib.core.repetitive.point_learning_gains`), the points
     where it is below 1%, the lifted spectral radius on the model (eq. 16), the revolutions its
     offline feedforward took and the perturbed error it leaves on the model, RMS over that of
     ``r_delta``."""

@@ -117,12 +117,12 @@ class Reproduction:
         before the iteration, held fixed and measured afresh by the iteration),
         validation_spectral_radius, margin_um, online (the result, or the nominal in force for
         the first row, operated with an online loop), online_validation_radius (that loop's
-        stability figure on the validation model, :meth:`ehlib.learning.OnlineLearning.spectral_radius`),
+        stability figure on the validation model, :meth:`ehlib.core.learning.OnlineLearning.spectral_radius`),
         slack_se (the decision's distance to another outcome, standard errors), verdict
-        ("accepted", "not accepted" or "within the noise": :attr:`ehlib.evaluation.Decision.verdict`),
+        ("accepted", "not accepted" or "within the noise": :attr:`ehlib.core.evaluation.Decision.verdict`),
         order, window, scheduling (the structure of the iteration's models and controller:
         :attr:`Iteration.structure`) and criterion_um (for a design that chooses it, the chosen
-        structure's criterion, :mod:`ehlib.selection`; NaN otherwise).
+        structure's criterion, :mod:`ehlib.experiments.structure_by_control`; NaN otherwise).
         """
         rows = []
         for k, nominal in enumerate(self.nominals):
@@ -165,7 +165,7 @@ def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=T
               progress=None, variant=None, **overrides):
     """Baseline and ``iterations`` successive iterations (Sections 3, 6, 7); a :class:`Reproduction`.
 
-    ``design`` names one of :data:`ehlib.designs.DESIGNS` (or is a :class:`~ehlib.designs.Design`);
+    ``design`` names one of :data:`ehlib.experiments.designs.DESIGNS` (or is a :class:`~ehlib.experiments.designs.Design`);
     ``overrides`` replace its settings for a study (``reproduce(design="paper", order=8)``), not
     per seed. Iteration k works about the nominal in force after k - 1 (the baseline's steady
     state for k = 1). ``progress`` is an optional callable receiving a line per stage. The rig is

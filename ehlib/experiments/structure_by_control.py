@@ -77,8 +77,8 @@ class Selection:
 def ensemble_error(controller, feedforward, r_delta, plants, cycles=CYCLES, last=LAST):
     """Perturbed RMS error (m) of ``controller`` with ``feedforward`` on each of ``plants``.
 
-    Each plant (a :class:`~ehlib.ident.PeriodicARXModel`) is run from rest for ``cycles`` periods
-    with the loop of eq. (15) (:func:`ehlib.repetitive.run_repetitive`); the figure is the mean
+    Each plant (a :class:`~ehlib.core.ident.PeriodicARXModel`) is run from rest for ``cycles`` periods
+    with the loop of eq. (15) (:func:`ehlib.core.repetitive.run_repetitive`); the figure is the mean
     per-period RMS of ``r_delta - delta_x`` over the ``last`` periods, ``inf`` where the loop
     diverged (a non-finite error, or one above 100 times the reference's peak). Returns an array,
     one value per plant.

@@ -1,5 +1,5 @@
 """A designed controller as a file: what ``python -m ehlib design`` writes and ``export`` and
-:func:`ehlib.target.load_controller` read.
+:func:`ehlib.deploy.runtime.load_controller` read.
 
 Two laws, both run once a sample from point 0 of the period:
 
@@ -20,8 +20,8 @@ The file is a JSON object::
      "checksum": "sha256:..."}
 
 Every table is held as a real-time target holds it (:func:`ehlib.core.fixed_point.quantised`: fixed point
-with :data:`ehlib.target.TABLE_BITS` fractional bits below its full scale), which is what makes
-the integer tables of :mod:`ehlib.export` exact; a file whose tables are not on their grid (edited
+with :data:`ehlib.core.fixed_point.TABLE_BITS` fractional bits below its full scale), which is what makes
+the integer tables of :mod:`ehlib.deploy.export` exact; a file whose tables are not on their grid (edited
 by hand) is refused, as is every field of the wrong type or range, naming the file and the field.
 The ``checksum`` (SHA-256 of the rest of the file, :func:`checksum`) is checked last: a file
 whose fields are each well formed but edited after the design (its ``L`` against its weights,
@@ -63,7 +63,7 @@ class StoredController:
     nominal_input, nominal_output, reference, feedforward : numpy.ndarray, shape (N,)
         The tables of one period, each on its fixed-point grid.
     W : numpy.ndarray, shape (N, width)
-        The weights of eq. (15) (:attr:`ehlib.repetitive.RepetitiveController.W`); (N, 0) for
+        The weights of eq. (15) (:attr:`ehlib.core.repetitive.RepetitiveController.W`); (N, 0) for
         the learning law.
     L : int
         The preview d + nb of the weights.
@@ -74,7 +74,7 @@ class StoredController:
     units : tuple of str, optional
         ``(input unit, output unit)``.
     radii : list of dict, optional
-        The checks the design passed (:meth:`ehlib.stability.Radius.as_dict`).
+        The checks the design passed (:meth:`ehlib.core.stability.Radius.as_dict`).
     margin : float, optional
         Their margin.
     settings, source : dict, optional
@@ -87,12 +87,12 @@ class StoredController:
     width : int
         Columns of ``W``.
     q : numpy.ndarray
-        The Q filter's taps (:func:`ehlib.repetitive.q_filter_taps`).
+        The Q filter's taps (:func:`ehlib.core.repetitive.q_filter_taps`).
 
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.controller_file import StoredController
+    >>> from ehlib.files.controller_files import StoredController
     >>> z = np.zeros(4)
     >>> c = StoredController("learning", z, z, z, z, np.zeros((4, 0)), L=0, q_order=0)
     >>> c.period, c.width

@@ -3,7 +3,7 @@
 A log is a CSV file with a header row and the columns ``input`` and ``output`` (any order), and
 optionally ``sample``: one row a sample, whole periods, the first sample at point 0 of the period,
 in the machine's units (raw, or deviations about the nominal trajectories of eqs. 6-7:
-:mod:`ehlib.nominal` estimates the nominal of a raw log). :func:`read_log` checks it and says,
+:mod:`ehlib.core.nominal` estimates the nominal of a raw log). :func:`read_log` checks it and says,
 with the line number, what is wrong:
 
 * the separator is ``,``, ``;`` or a tab (the header's decides; with ``;`` or a tab a decimal
@@ -73,7 +73,7 @@ def repeat_share(x, period):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib.logs import repeat_share
+    >>> from ehlib.files.logs import repeat_share
     >>> x = np.sin(2 * np.pi * np.arange(2400) / 160)      # 15 periods of 160 samples
     >>> round(repeat_share(x, 160), 6), round(repeat_share(x, 150), 2)
     (1.0, 0.0)

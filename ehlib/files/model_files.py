@@ -1,5 +1,5 @@
-r"""Identified models as files: one plain JSON format for :class:`~ehlib.ident.ARXModel` and
-:class:`~ehlib.ident.PeriodicARXModel`, so that a model fitted on hardware can be kept, shared and
+r"""Identified models as files: one plain JSON format for :class:`~ehlib.core.ident.ARXModel` and
+:class:`~ehlib.core.ident.PeriodicARXModel`, so that a model fitted on hardware can be kept, shared and
 checked later (``python -m ehlib fit`` writes one, ``python -m ehlib check`` reads one).
 
 The file is a JSON object::
@@ -14,7 +14,7 @@ The file is a JSON object::
      "fitted_on": {...}   (what the model was fitted on: free-form, e.g. the log and its length)
      ... and the fit's diagnostics (condition numbers, cycles used, prediction errors)}
 
-Coefficients follow the convention of :mod:`ehlib.ident`: powers of :math:`q^{-1}`,
+Coefficients follow the convention of :mod:`ehlib.core.ident`: powers of :math:`q^{-1}`,
 ``A[..., 0] == 1``, :math:`A(q^{-1})\, y(k) = B(q^{-1})\, u(k - d)`, in the units of ``units``.
 Floats are written with Python's shortest round-trip representation, so ``load_model(path)``
 after ``model.save(path)`` gives the same numbers to the last bit. A file is checked field by
@@ -53,7 +53,7 @@ def _floats(values):
 
 def model_to_dict(model, fitted_on=None, nominal=None):
     """The file's content for ``model`` as a dict (see the module docstring); ``nominal`` (an
-    :class:`ehlib.nominal.Nominal`, optional) is kept with it."""
+    :class:`ehlib.core.nominal.Nominal`, optional) is kept with it."""
     if not isinstance(model, (ARXModel, PeriodicARXModel)):
         raise ValueError(f"model: expected an ARXModel or a PeriodicARXModel, got "
                          f"{type(model).__name__}")
@@ -90,13 +90,13 @@ def save_model(model, path, fitted_on=None, nominal=None):
 
     Parameters
     ----------
-    model : ehlib.ident.ARXModel or ehlib.ident.PeriodicARXModel
+    model : ehlib.core.ident.ARXModel or ehlib.core.ident.PeriodicARXModel
         The model.
     path : str or pathlib.Path
         The file to write.
     fitted_on : dict, optional
         What the model was fitted on (kept in the file).
-    nominal : ehlib.nominal.Nominal, optional
+    nominal : ehlib.core.nominal.Nominal, optional
         The nominal trajectories the model's deviations are about.
 
     Returns
@@ -202,7 +202,7 @@ def model_from_dict(data, source="data"):
 
     Returns
     -------
-    ehlib.ident.ARXModel or ehlib.ident.PeriodicARXModel
+    ehlib.core.ident.ARXModel or ehlib.core.ident.PeriodicARXModel
         The model.
 
     Raises
@@ -257,7 +257,7 @@ def model_from_dict(data, source="data"):
 
 
 def _nominal(data, period, source):
-    """The ``nominal`` record of a file as an :class:`ehlib.nominal.Nominal`, checked."""
+    """The ``nominal`` record of a file as an :class:`ehlib.core.nominal.Nominal`, checked."""
     if not isinstance(data, dict):
         raise ModelFileError(f"{source}: nominal: expected an object with input and output")
     values = {}
@@ -282,7 +282,7 @@ def load_model(path):
 
     Returns
     -------
-    ehlib.ident.ARXModel or ehlib.ident.PeriodicARXModel
+    ehlib.core.ident.ARXModel or ehlib.core.ident.PeriodicARXModel
         The model, the same numbers to the last bit.
 
     Raises
@@ -306,7 +306,7 @@ def _read(path):
 
 
 def load_nominal(path):
-    """The nominal trajectories kept in a model file (:class:`ehlib.nominal.Nominal`), or None
+    """The nominal trajectories kept in a model file (:class:`ehlib.core.nominal.Nominal`), or None
     when the model was fitted on deviations without one; checked as :func:`load_model` checks
     the model."""
     data = _read(path)

@@ -64,7 +64,7 @@ def read_nominal(path, period=None):
 
     Raises
     ------
-    ehlib.logs.LogError
+    ehlib.files.csv_tables.LogError
         A bad table (naming the file and the line), points not 0, 1, ..., N - 1 in order, or
         another number of rows than ``period``.
     """

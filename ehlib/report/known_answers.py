@@ -127,7 +127,7 @@ def varying_stiffness_model(period=50, dt=1e-3, f0=40.0, zeta=0.2, depth=DEPTH):
 
     Returns
     -------
-    ehlib.ident.PeriodicARXModel
+    ehlib.core.ident.PeriodicARXModel
         Order 2, nb 1, delay 1, unit DC gain at every point.
     """
     if int(period) != period or period < 2:
@@ -157,7 +157,7 @@ def coefficient_error(model, true):
 
 def worst_standard_errors(model, true, se):
     """The largest coefficient error of ``model`` against ``true`` in standard errors ``se``
-    (the pair (se_A, se_B) of :func:`ehlib.ident.periodic_standard_errors`)."""
+    (the pair (se_A, se_B) of :func:`ehlib.core.ident.periodic_standard_errors`)."""
     se_a, se_b = se
     return float(max(np.max(np.abs(model.A[:, 1:] - true.A[:, 1:]) / se_a),
                      np.max(np.abs(model.B - true.B) / se_b)))
@@ -187,7 +187,7 @@ def identification_grid(true, cycles=(10, 30, 100, 300), noises=(1e-6, 1e-5, 1e-
     """The largest coefficient error of the periodic fit (true structure, no window) against the
     periods of data and the equation-noise level (m), one fresh log per cell; a DataFrame with
     columns ``cycles``, ``noise_um``, ``error`` and ``worst_se`` (the largest error in standard
-    errors of :func:`ehlib.ident.periodic_standard_errors`)."""
+    errors of :func:`ehlib.core.ident.periodic_standard_errors`)."""
     rows = []
     for noise in noises:
         for n in cycles:

@@ -200,7 +200,7 @@ def per_seed(claim, rows, paired=None, baseline=None):
     """The per-seed quantity ``q`` of ``claim`` (a Series indexed by seed).
 
     ``rows`` are one design's study rows (``stage`` and the columns of
-    :func:`ehlib.studies.study_rows`), ``paired`` the rows of the design it is compared with
+    :func:`ehlib.studies.jobs.study_rows`), ``paired`` the rows of the design it is compared with
     (:data:`PAIRS`), ``baseline`` the baseline study's rows of the rig (for the amplitude claim).
     """
     c = claim if isinstance(claim, Claim) else CLAIMS[claim]
@@ -286,7 +286,7 @@ def verdict(ci_low, ci_high, holds, seeds, side, threshold):
     :data:`MOST` of the ``seeds``), ``does not hold`` when it is wholly on the other side (the
     threshold itself included), ``undecided`` otherwise.
 
-    >>> from ehlib.ledger import verdict
+    >>> from ehlib.report.ledger import verdict
     >>> verdict(0.5, 0.8, 19, 20, "<", 1.0), verdict(0.5, 0.8, 15, 20, "<", 1.0)
     ('holds', 'holds in part')
     >>> verdict(1.0, 1.2, 2, 20, "<", 1.0), verdict(0.9, 1.1, 10, 20, "<", 1.0)
@@ -374,7 +374,7 @@ def lookup(table, claim, design, rig="as-built"):
 
 #: What the book's summaries (the introduction, chapter 8, the README) say of a claim, by its
 #: verdict: name -> (claim, design, said if it holds, if it does not, if undecided)
-#: (:func:`ehlib.words.claim_said`; :func:`said` makes the clauses).
+#: (:func:`ehlib.report.prose.claim_said`; :func:`said` makes the clauses).
 SAID = {
     "growth": ("error-grows-with-amplitude", "baseline",
                "the time-invariant design's error grows faster than the profile",
@@ -424,7 +424,7 @@ SAID = {
 
 def said(table, name, mark="*"):
     """The clause :data:`SAID` ``name`` as the ledger ``table``'s verdict says it, the verdict
-    in brackets after it, wrapped in ``mark`` (:func:`ehlib.words.claim_said`)."""
+    in brackets after it, wrapped in ``mark`` (:func:`ehlib.report.prose.claim_said`)."""
     if name not in SAID:
         raise ValueError(f"name: expected one of {', '.join(SAID)}, got {name!r}")
     claim, design, holds, fails, undecided = SAID[name]

@@ -28,13 +28,13 @@ def require(condition, sentence):
     ``sentence`` is the sentence of the prose the condition supports, quoted in the error so
     that whoever regenerated the numbers knows which words to rewrite. Returns None.
 
-    >>> from ehlib.words import require
+    >>> from ehlib.report.prose import require
 
     >>> require(3 < 4, "three is less than four")
     >>> require(5 < 4, "five is less than four")
     Traceback (most recent call last):
     ...
-    ehlib.words.ClaimNoLongerHolds: the prose says "five is less than four", and the numbers no longer support it: rewrite the sentence or the check
+    ehlib.report.prose.ClaimNoLongerHolds: the prose says "five is less than four", and the numbers no longer support it: rewrite the sentence or the check
     """
     if not isinstance(sentence, str) or not sentence.strip():
         raise ValueError("sentence: expected the sentence the condition supports, a non-empty str")
@@ -57,7 +57,7 @@ def count(k, n, noun="seeds"):
     """``k`` of ``n`` in words: "all 20 seeds", "none of the 20 seeds", "17 of the 20 seeds"
     ("the one seed" / "both seeds" for n of 1 and 2).
 
-    >>> from ehlib.words import count
+    >>> from ehlib.report.prose import count
 
     >>> count(20, 20), count(0, 20), count(17, 20), count(2, 2, "rigs")
     ('all 20 seeds', 'none of the 20 seeds', '17 of the 20 seeds', 'both rigs')
@@ -76,7 +76,7 @@ def share_word(k, n):
     """A quantifier for ``k`` of ``n``: "every", "most", "half", "a minority of", "none of"
     (most: more than half; half: exactly half).
 
-    >>> from ehlib.words import share_word
+    >>> from ehlib.report.prose import share_word
 
     >>> share_word(5, 5), share_word(4, 5), share_word(2, 4), share_word(1, 5), share_word(0, 5)
     ('every', 'most', 'half', 'a minority of', 'none of')
@@ -95,7 +95,7 @@ def compare(a, b, lower="lower", higher="higher", same="the same as", within=0.0
     """How ``a`` stands against ``b``: ``lower`` if a < b - within, ``higher`` if a > b + within,
     else ``same`` (``within`` is the noise, or the precision the prose shows them at).
 
-    >>> from ehlib.words import compare
+    >>> from ehlib.report.prose import compare
 
     >>> compare(17, 21), compare(21, 17), compare(17.2, 17.4, within=0.5)
     ('lower', 'higher', 'the same as')
@@ -115,10 +115,10 @@ def compare(a, b, lower="lower", higher="higher", same="the same as", within=0.0
 
 
 def verdict_words(verdict):
-    """A ledger verdict (:mod:`ehlib.ledger`) as the prose says it: "holds", "holds in part",
+    """A ledger verdict (:mod:`ehlib.report.ledger`) as the prose says it: "holds", "holds in part",
     "does not hold" or "is undecided (within the spread over seeds)".
 
-    >>> from ehlib.words import verdict_words
+    >>> from ehlib.report.prose import verdict_words
 
     >>> verdict_words("undecided")
     'is undecided (the interval over seeds reaches across the threshold)'
@@ -135,7 +135,7 @@ def tally(verdicts, noun="claims"):
     """How many of ``verdicts`` (ledger verdicts) are each verdict, in words, most frequent
     first: "*holds* for 7 of the 9 claims, *holds in part* for 1, *undecided* for 1".
 
-    >>> from ehlib.words import tally
+    >>> from ehlib.report.prose import tally
     >>> tally(["holds", "holds", "undecided"])
     '*holds* for 2 of the 3 claims, *undecided* for 1'
     """
@@ -163,7 +163,7 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*"):
     is the claim that does not hold ("(the claim *does not hold*)"). ``mark`` wraps the
     verdict (Markdown's italics by default; "" for glued text, which is shown as it is).
 
-    >>> from ehlib.words import claim_said
+    >>> from ehlib.report.prose import claim_said
 
     >>> claim_said("holds in part", "its second iteration improves it further",
     ...            "its second iteration does not improve it", "its second iteration changes it "

@@ -76,10 +76,10 @@ def glue_numbers(values, decimals=0):
 
 
 def decision_sentence(iteration):
-    """An iteration's verdict as the prose states it, from its :class:`ehlib.evaluation.Decision`.
+    """An iteration's verdict as the prose states it, from its :class:`ehlib.core.evaluation.Decision`.
 
     "was accepted: ..." or "was not accepted (reason)"; a decision within the noise of its
-    threshold (:attr:`~ehlib.evaluation.Decision.near_threshold`) is said to be so, with how it
+    threshold (:attr:`~ehlib.core.evaluation.Decision.near_threshold`) is said to be so, with how it
     fell, so that no sentence presents such a verdict as a finding.
     """
     d = iteration.decision
@@ -141,7 +141,7 @@ STRUCTURE_COLUMNS = {"criterion_um": "criterion (µm)",
 
 def structure_table(iteration):
     """Every candidate structure of a design that chose its structure from data
-    (:meth:`ehlib.iteration.Iteration.structure_table`): its criterion and its model's held-out
+    (:meth:`ehlib.experiments.iteration.Iteration.structure_table`): its criterion and its model's held-out
     prediction error, one row per (order, window, scheduling); columns that are the same for
     every candidate are left out (:func:`drop_constant`) and returned beside the table."""
     table = iteration.structure_table().rename(columns=STRUCTURE_COLUMNS)
@@ -167,7 +167,7 @@ def decimals_apart(values, threshold, fewest=2, most=6):
 
 
 def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels=None):
-    """Rows of the claims ledger (:func:`ehlib.ledger.read`) as a reader meets them: the claim,
+    """Rows of the claims ledger (:func:`ehlib.report.ledger.read`) as a reader meets them: the claim,
     the design (``labels`` maps a design to its name in the chapter), the seeds on which the
     criterion holds, the median of the per-seed quantity and its 95% interval, the paper's
     value of the same quantity and the verdict. Returns ``(table, constant)`` as
@@ -284,7 +284,7 @@ def ablation_table(study, labels):
 
 
 def claim_list():
-    """The claims of the ledger (:data:`ehlib.ledger.CLAIMS`): each id with what the paper says
+    """The claims of the ledger (:data:`ehlib.report.ledger.CLAIMS`): each id with what the paper says
     (or, beyond the paper, what we claim), where, and the criterion the ledger tests it by."""
     table = pd.DataFrame({"claim": [c.id for c in CLAIMS.values()],
                           "the claim": [c.statement for c in CLAIMS.values()],
@@ -295,7 +295,7 @@ def claim_list():
 
 
 #: The rows of the rig variants' facts table: label -> column of
-#: :func:`ehlib.variants.facts_table`, and the decimals it is shown with.
+#: :func:`ehlib.studies.rig_facts.facts_table`, and the decimals it is shown with.
 VARIANT_FACTS = {
     "oil-column mode (Hz)": ("oil_column_frequency_hz", 0),
     "velocity constant K_v (1/s)": ("velocity_constant", 2),
@@ -316,7 +316,7 @@ VARIANT_FACTS = {
 
 
 def variant_facts(facts):
-    """The rig variants' facts (:func:`ehlib.variants.facts_table`) as the chapter shows them:
+    """The rig variants' facts (:func:`ehlib.studies.rig_facts.facts_table`) as the chapter shows them:
     one row a fact of :data:`VARIANT_FACTS`, one column a variant."""
     rows = {label: [_text(v, d) for v in facts[column]]
             for label, (column, d) in VARIANT_FACTS.items()}
@@ -339,7 +339,7 @@ def verdicts_by_rig(claims, claim_ids):
 def error_harmonics(baseline, top=3):
     """Where the baseline's repeatable error is, one row a profile: the point of its largest
     error, its ``top`` strongest cam harmonics, their largest amplitude (µm) and the learning
-    gain λ of the baseline's controller there (:func:`ehlib.repetitive.learning_gain`)."""
+    gain λ of the baseline's controller there (:func:`ehlib.core.repetitive.learning_gain`)."""
     rows = {}
     for case in baseline.cases:
         e = case.nominal_error

@@ -53,7 +53,7 @@ N_PARAMS = 22
 
 
 def pack(params):
-    """Pack a parameter dict (``ehlib.params.load_rig_parameters``) into the vector the physics uses."""
+    """Pack a parameter dict (``ehlib.rig.params.load_rig_parameters``) into the vector the physics uses."""
     p = np.zeros(N_PARAMS)
     p[P_TAU_C] = params["coil_time_constant"]
     p[P_WP] = 2 * math.pi * params["pilot_natural_frequency"]

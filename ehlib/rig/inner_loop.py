@@ -1,7 +1,7 @@
 """Linearised plant of eq. (1) and the inner H-infinity loop giving the plant P_o of eqs. (2)-(3).
 
 The analog proportional loop (gain 1, paper Section 2) is part of the continuous physics
-(:mod:`ehlib.hydraulics`); linearising it about rest gives P_o'(s) = x_am(s) / v_3m(s), eq. (1).
+(:mod:`ehlib.rig.hydraulics`); linearising it about rest gives P_o'(s) = x_am(s) / v_3m(s), eq. (1).
 A mixed-sensitivity H-infinity controller is designed on that model (as the paper's inner loop
 [4] was designed on the model of [7]) and implemented in discrete time at 2 kHz. The closed loop,
 seen from ``in_xam`` to the encoder reading ``x_am``, is the discrete plant P_o(q^-1) of eq. (3).
@@ -46,7 +46,7 @@ def linearize(params=None, state=None, v3m=0.0, p_s=None):
 
     Returns a continuous-time ``control.StateSpace`` with input ``v3m`` (V) and output the piston
     position x (m): the stabilised plant P_o'(s) of eq. (1) at that operating point (signals
-    ``v3m`` -> ``x``, states named as :data:`ehlib.hydraulics.STATE_NAMES`, system ``P_o_prime``).
+    ``v3m`` -> ``x``, states named as :data:`ehlib.rig.hydraulics.STATE_NAMES`, system ``P_o_prime``).
     """
     params = load_rig_parameters() if params is None else params
     p = hydraulics.pack(params)
@@ -314,7 +314,7 @@ def delay_of(sys_d, tol=1e-12):
 def linearize_along(record, indices, params=None):
     """Frozen linearisations P_o'(s) at samples ``indices`` of a physics record.
 
-    ``record`` is a :class:`ehlib.rig.PhysicsRecord` (a run of the rig's insides, for the system
+    ``record`` is a :class:`ehlib.rig.simulator.PhysicsRecord` (a run of the rig's insides, for the system
     description only). Returns a list of continuous ``control.StateSpace`` from v3m to x.
     """
     params = load_rig_parameters() if params is None else params

@@ -1,7 +1,7 @@
 """The poles of a linearised rig model, each named by the states it lives in.
 
 For the system description (Section 2): a frozen linearisation of the physics
-(:func:`ehlib.inner_loop.linearize`) has eight poles, and which physical mode a pole is (the
+(:func:`ehlib.rig.inner_loop.linearize`) has eight poles, and which physical mode a pole is (the
 pilot stage, the oil column, the position loop, ...) is told by its participation factors
 ``p_ik = |v_ik w_ki|`` (right eigenvector ``v``, left eigenvector ``w``, each column summing to 1
 over the states), not by its frequency: along the cam the oil-column resonance moves, and where
@@ -15,7 +15,7 @@ import pandas as pd
 from .hydraulics import STATE_NAMES
 from .inner_loop import linearize_along, load_pressure_gain
 
-#: The states of each named mode of the rig's linearisation (:data:`ehlib.hydraulics.STATE_NAMES`).
+#: The states of each named mode of the rig's linearisation (:data:`ehlib.rig.hydraulics.STATE_NAMES`).
 GROUPS = {
     "coil": ("i_n",),
     "pilot stage": ("theta", "dtheta"),
@@ -108,7 +108,7 @@ def pole_table(sys):
 
 def along_the_cam(record, params, revolution, points, period=200):
     """The rig's small-signal dynamics at ``points`` of revolution ``revolution`` of a run of
-    the physics (:func:`ehlib.rig.simulate`'s ``record``), one row a point ``j``: the piston
+    the physics (:func:`ehlib.rig.simulator.simulate`'s ``record``), one row a point ``j``: the piston
     position, the chamber pressures, the load pressure as a share of the supply, the valve's
     flow-gain factor, the position-loop pole, the oil-column mode's frequency and damping (NaN
     where it is overdamped: no oscillatory pair) and the pilot stage's pair."""

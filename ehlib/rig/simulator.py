@@ -10,7 +10,7 @@ One sample k of the loop (sample time T = 0.5 ms)::
     e(k)     = in_xam(k) - x_am(k)
     v3m(k)   = C_K xi(k) + D_K e(k),  xi(k+1) = A_K xi(k) + B_K e(k)      H-infinity controller
     physics  integrated over [kT, (k+1)T) with v3m(k) held and supply pressure p_s(k),
-             by ``substeps`` classical RK4 steps (:mod:`ehlib.hydraulics`)
+             by ``substeps`` classical RK4 steps (:mod:`ehlib.rig.hydraulics`)
 
 so ``x_am(k)`` depends on ``in_xam`` up to ``k - 1`` at the latest; with the strictly proper
 H-infinity controller the first sample that moves it is ``k - 2`` (delay d = 2 of eq. 3). The supply pressure
@@ -112,7 +112,7 @@ class Rig:
         (``reset`` does not restart them). Default 0.
     params : dict, optional
         Rig parameters, ``name -> value`` in SI units, as from
-        :func:`ehlib.params.load_rig_parameters`. Default: ``data/rig_parameters.csv``.
+        :func:`ehlib.rig.params.load_rig_parameters`. Default: ``data/rig_parameters.csv``.
     substeps : int, optional
         Overrides the RK4 substeps per sample (parameter ``substeps``).
     variant : str, optional
@@ -149,7 +149,7 @@ class Rig:
     peak 9.6 mm, largest error 4.9 mm
 
     The inner loop alone lags the cam by some milliseconds; the repetitive controller of
-    :mod:`ehlib.repetitive` removes most of that error. A variant that does not exist:
+    :mod:`ehlib.core.repetitive` removes most of that error. A variant that does not exist:
 
     >>> Rig(seed=0, variant="no-such-rig")  # doctest: +ELLIPSIS
     Traceback (most recent call last):

@@ -1,6 +1,6 @@
 """Facts of the rig variants: what each named build (``data/rig_variants.csv``) is, in numbers.
 
-The variants themselves are data, loaded by :func:`ehlib.params.load_rig_parameters` (``variant=``)
+The variants themselves are data, loaded by :func:`ehlib.rig.params.load_rig_parameters` (``variant=``)
 and listed by ``python -m ehlib rigs``. This module measures them, for the system description and
 the comparison of builds (not for algorithms, which see only :class:`ehlib.Rig`):
 
@@ -8,7 +8,7 @@ the comparison of builds (not for algorithms, which see only :class:`ehlib.Rig`)
   and the other modes of P_o'(s), the loop velocity constant, the inner loop's margins and speed,
   |P_o| at the cam harmonics, and what the 11.4 mm cam asks of the load and the valve;
 * :func:`physics_run` -- the load pressure and spool travel over a revolution of a periodic
-  input (the baseline's facts, :func:`ehlib.studies.variant_study.baseline_facts`, run it with
+  input (the baseline's facts, :func:`ehlib.studies.jobs.variant_study.baseline_facts`, run it with
   the baseline's steady-state input).
 
 Everything is returned as plain dicts of floats (lists for per-harmonic values), in SI units unless
@@ -26,7 +26,7 @@ from .modes import named_poles
 from .params import load_rig_parameters, rig_variants, variant_overrides
 from .simulator import simulate
 
-#: The state groups of :data:`ehlib.hydraulics.STATE_NAMES` that name a mode of the linearisation.
+#: The state groups of :data:`ehlib.rig.hydraulics.STATE_NAMES` that name a mode of the linearisation.
 _LABELS = {"coil": "torque-motor coil (current loop)",
            "pilot stage": "pilot stage (torque motor and flapper, with the feedback wire)",
            "spool": "main spool (first-order loop of the feedback wire)",
@@ -70,7 +70,7 @@ def velocity_constant(params):
 def modes(params):
     """The modes of P_o'(s) at rest (the design model, without the Coulomb term), a list of dicts.
 
-    Each pole is named by the states it lives in (:func:`ehlib.modes.named_poles`, participation
+    Each pole is named by the states it lives in (:func:`ehlib.rig.modes.named_poles`, participation
     factors): ``mode`` (what it is, in words), ``frequency_hz`` (|lambda| / 2 pi), ``damping``
     (-Re lambda / |lambda|) and ``pole`` (complex, 1/s); one entry per real pole or complex pair,
     slowest first.
@@ -84,7 +84,7 @@ def modes(params):
 def cam_demand(params, peak=CAM_PEAK):
     """What tracking the cam exactly asks of the actuator, quasi-statically (plain dict).
 
-    From the profile's velocity v and acceleration a (:func:`ehlib.cam.derivatives`): the load
+    From the profile's velocity v and acceleration a (:func:`ehlib.rig.cam.derivatives`): the load
     pressure p_L = (M a + b v + F_c tanh(v / v_c)) / A, the flow A v, and the spool opening the
     orifice law needs for that flow, x_s = (A |v| / Q_r) sqrt(dp_r / (p_s - p_L sign v)) (both
     lands, meter-in and meter-out, carry the same drop). ``nose_load`` is |p_L| / p_s at the nose
@@ -135,7 +135,7 @@ def linear_facts(name, seed=0):
     velocity constant ``velocity_constant`` (1/s, :func:`velocity_constant`), the slow pole it
     sets in the linearisation (``position_pole``, 1/s) and the stability limit 2 zeta_h w_h
     (``velocity_limit``, 1/s, Merritt sec. 7.2); the inner loop's margins and speed
-    (:func:`ehlib.inner_loop.loop_margins`, keys prefixed ``inner_``); ``po_harmonics`` and
+    (:func:`ehlib.rig.inner_loop.loop_margins`, keys prefixed ``inner_``); ``po_harmonics`` and
     ``po_phase_deg``, |P_o| and its phase at the cam harmonics 1..10 (10..100 Hz); the quasi-static
     demand of the 11.4 mm cam (:func:`cam_demand`, prefixed ``cam_``); and, from a run of the
     physics with the 11.4 mm cam itself as ``in_xam`` (the inner loop alone, without repetitive

@@ -333,7 +333,7 @@ def map_rows(func, jobs, client=None):
         The jobs, each carrying its own seed: the rows are the same wherever they run.
     client : dask.distributed.Client, optional
         Where to run them (:func:`connect`); None: here, one after the other, with one BLAS
-        thread as on the workers (:func:`ehlib.environment.one_blas_thread`).
+        thread as on the workers (:func:`ehlib.studies.environment.one_blas_thread`).
 
     Returns
     -------

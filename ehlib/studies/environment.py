@@ -86,7 +86,7 @@ def _set_openblas_threads(threads):
 @contextlib.contextmanager
 def one_blas_thread():
     """Inside the ``with`` block every OpenBLAS library numpy and scipy load runs one thread,
-    as the study engine's workers do (:mod:`ehlib.engine`); after it, as many as before.
+    as the study engine's workers do (:mod:`ehlib.studies.engine`); after it, as many as before.
 
     With more threads, some kernel sets (``OPENBLAS_CORETYPE=Prescott``) split sums otherwise
     and change the last bits of a result (a spectral radius, say).

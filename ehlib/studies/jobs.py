@@ -2,7 +2,7 @@
 
 * The seed study (:func:`seed_study`): the paper's design, the paper's method with its structure
   chosen from data and the headline design, and the ablations of each, all on the same
-  :data:`SEEDS`. Its rows are the evidence of the claims ledger (:mod:`ehlib.ledger`,
+  :data:`SEEDS`. Its rows are the evidence of the claims ledger (:mod:`ehlib.report.ledger`,
   ``data/claims.csv``).
 * The baseline study (:func:`baseline_study`): the time-invariant baseline of Section 3 on the
   three profiles, per rig variant and seed (the claim that the error grows with the amplitude).
@@ -13,8 +13,8 @@
 
 Each study is a list of jobs, each a tuple that carries its own seed, and a function that turns
 one job into its rows (``seed_job``, ``baseline_job``, ``map_job``, ``band_job``, ``fp_job``, and
-:func:`ehlib.variants.study_job`). ``python -m ehlib study KIND`` (:mod:`ehlib.study_runs`) runs
-them on the Dask engine (:mod:`ehlib.engine`) and writes the files under ``data/``; the chapters
+:func:`ehlib.studies.jobs.variant_job`). ``python -m ehlib study KIND`` (:mod:`ehlib.studies.runs`) runs
+them on the Dask engine (:mod:`ehlib.studies.engine`) and writes the files under ``data/``; the chapters
 read those files, and tests rerun a cell of each against them. The seed study has one row per
 (design, seed, stage): ``design, seed`` in front, then the columns of :func:`study_rows`.
 """
@@ -66,7 +66,7 @@ def _mean_rms_um(model, data, points=slice(None)):
 
 def prediction_columns(rep):
     """The measurements of the models the claims ledger needs, one dict per stage of
-    :meth:`~ehlib.procedure.Reproduction.table1` (NaN where a stage has none), in µm:
+    :meth:`~ehlib.experiments.procedure.Reproduction.table1` (NaN where a stage has none), in µm:
 
     * ``pe_periodic_um``, ``pe_lti_um``: the iteration's periodic model (its structure) and the
       time-invariant model of the same order, on the iteration's independent validation run
@@ -107,9 +107,9 @@ def prediction_columns(rep):
 
 def study_rows(rep):
     """A reproduction as the studies store it: the rows of its Table 1
-    (:meth:`~ehlib.procedure.Reproduction.table1`) with :func:`prediction_columns` beside, and
+    (:meth:`~ehlib.experiments.procedure.Reproduction.table1`) with :func:`prediction_columns` beside, and
     ``certificate_radius``: a learning iteration's convergence certificate on the validation
-    model (:func:`ehlib.learning.certificate`; NaN for the other stages and designs)."""
+    model (:func:`ehlib.core.learning.certificate`; NaN for the other stages and designs)."""
     table = rep.table1()
     extra = pd.DataFrame(prediction_columns(rep))
     extra["certificate_radius"] = [float("nan")] + [
@@ -129,7 +129,7 @@ def seed_job(job):
 # The baseline of Section 3 on the three profiles, per rig variant and seed
 
 def baseline_job(job):
-    """``(variant, seed)`` -> the baseline's table (:meth:`ehlib.baseline.Baseline.table`),
+    """``(variant, seed)`` -> the baseline's table (:meth:`ehlib.experiments.baseline.Baseline.table`),
     one row a profile, labelled. The same run as every reproduction's baseline of that seed."""
     variant, seed = job
     table = run_baseline(seed=seed, variant=variant).table()
@@ -161,7 +161,7 @@ def band_job(job):
     design with that band, labelled, and for each stage the input in force as a deviation from
     the baseline's: its RMS in each of :data:`SPECTRUM_BANDS_HZ` (µm), its RMS above the band
     learnt, its peak, and the main spool's peak travel over three revolutions (from the rig's
-    insides, :func:`ehlib.rig.simulate`: what a spool position sensor would show)."""
+    insides, :func:`ehlib.rig.simulator.simulate`: what a spool position sensor would show)."""
     harmonics, seed = job
     rep = reproduce(seed=seed, iterations=ITERATIONS, design="learning", band=harmonics)
     table = labelled(rep.table1(), {"band": band_label(harmonics), "seed": int(seed)})
@@ -242,7 +242,7 @@ def fp_csv_text(table):
 
 def variant_job(job):
     """One cell of the study: ``(variant, design, seed)`` -> the reproduction's
-    :func:`ehlib.studies.study_rows` (Table 1 and the models' held-out prediction errors),
+    :func:`ehlib.studies.jobs.study_rows` (Table 1 and the models' held-out prediction errors),
     labelled. ``python -m ehlib study variants`` runs every :data:`~ehlib.studies.kinds.VARIANTS` x
     :data:`~ehlib.studies.kinds.VARIANT_DESIGNS` x seed and writes ``data/variant_study.csv`` (one row per cell and
     stage)."""

@@ -20,7 +20,7 @@ def baseline_facts(name, seed=0):
     """The Section 3 baseline on the variant ``name`` and the load while it tracks (plain dict).
 
     ``table``: one dict per cam (``amplitude_mm``, ``max_error_um``, ``rms_error_um``,
-    ``nonrepeatable_rms_um``) from :func:`ehlib.baseline.run_baseline` (``seed``);
+    ``nonrepeatable_rms_um``) from :func:`ehlib.experiments.baseline.run_baseline` (``seed``);
     ``growth``: the 11.4 mm max error over the 9.6 mm one (the paper's is 2.3). Then a run of the
     physics with the 11.4 mm case's steady-state input ``in_nom``, the piston now tracking the
     cam: at the piston's peak, ``tracked_nose_load`` (|p_A - p_B| / p_s), and over the revolution

@@ -2,16 +2,16 @@
 
 Each kind of study (:data:`KINDS`) is a product of axes (designs, rigs, seeds, ...), each with
 the values the committed file was made with as its default; its jobs, in the order of that file,
-run on the Dask engine (:mod:`ehlib.engine`). The folder ``DIR`` holds the run:
+run on the Dask engine (:mod:`ehlib.studies.engine`). The folder ``DIR`` holds the run:
 
 * ``study.json`` -- the kind, the values of its axes, the number of jobs and the code's
-  fingerprint (:func:`ehlib.engine.code_fingerprint`): what the rows are of;
-* ``jobs/NNNNNN-<labels>.json`` -- one record a job (:func:`ehlib.engine.run_job`), written
+  fingerprint (:func:`ehlib.studies.engine.code_fingerprint`): what the rows are of;
+* ``jobs/NNNNNN-<labels>.json`` -- one record a job (:func:`ehlib.studies.engine.run_job`), written
   atomically as the job finishes: its rows exactly, or the error it raised;
 * ``study.csv`` -- once every job is done: the rows of all, in the order of the jobs (the
   committed file's: sorted by the key columns in the order of the axes, then by stage), written
-  as the committed files are (:func:`ehlib.studies.csv_text`, nine significant digits; the
-  kernel-set study rounded to four decimals, :func:`ehlib.studies.fp_csv_text`);
+  as the committed files are (:func:`ehlib.studies.jobs.csv_text`, nine significant digits; the
+  kernel-set study rounded to four decimals, :func:`ehlib.studies.jobs.fp_csv_text`);
 * ``failed.csv`` -- when jobs failed: their key columns and errors (``study.csv`` is then not
   written: the same command reruns the failed jobs and only those).
 

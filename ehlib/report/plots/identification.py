@@ -11,7 +11,7 @@ def prediction_errors(stats, labels=("periodic", "time-invariant"), styles=("-",
     """Mean and standard deviation of the one-step prediction error at each point (microns).
 
     ``stats`` is a DataFrame with one column level per model, each with ``mean`` and ``std``
-    columns (``ehlib.iteration.PeriodicIdentification.prediction_errors``).
+    columns (``ehlib.experiments.iteration.PeriodicIdentification.prediction_errors``).
     """
     if axes is None:
         _, axes = figure(2, 1, height=4.8, sharex=True)
@@ -73,9 +73,9 @@ def periodic_coefficients(model, axes=None, percentiles=(5.0, 95.0)):
 
 
 def structure_choice(table, axes=None):
-    """The structure chosen from data (:meth:`ehlib.iteration.Iteration.structure_table`) against
+    """The structure chosen from data (:meth:`ehlib.experiments.iteration.Iteration.structure_table`) against
     the order: left, the selection criterion (the design's perturbed RMS error on the validation
-    ensemble, :mod:`ehlib.selection`), one line per window and scheduling, the chosen candidate
+    ensemble, :mod:`ehlib.experiments.structure_by_control`), one line per window and scheduling, the chosen candidate
     circled; right, the one-step prediction error of each structure's model on the validation
     run, which would choose otherwise."""
     if axes is None:
@@ -103,7 +103,7 @@ def structure_choice(table, axes=None):
 
 
 def relinearisation(stats, axes=None):
-    """Figure 6 with its two effects apart (:meth:`ehlib.procedure.Reproduction.relinearisation`):
+    """Figure 6 with its two effects apart (:meth:`ehlib.experiments.procedure.Reproduction.relinearisation`):
     the RMS one-step prediction error at each point on the second iteration's validation run.
     (a) The re-linearisation alone: the previous model against a model of the same structure
     identified about the new nominal. (b) The structure: that model against the one chosen now.

@@ -194,7 +194,7 @@ def learning_result(iteration, axes=None, title=None):
 def learning_curve(iterations, ax=None, window=5):
     """Figure 9 for the learning design: RMS error of each trial on the rig (markers), its
     running median over ``window`` neighbouring trials (grey), the trial chosen as the result
-    (the lowest running median, :meth:`ehlib.learning.LearningResult.best_trial`; ringed) and what
+    (the lowest running median, :meth:`ehlib.core.learning.LearningResult.best_trial`; ringed) and what
     the same updates give on the identified model (lines), one set per iteration."""
     if ax is None:
         _, ax = figure(height=3.8)

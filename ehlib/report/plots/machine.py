@@ -11,7 +11,7 @@ def coefficients_against_truth(true, fitted, se=None, axes=None):
     """The coefficients of a periodic model along the period against the true ones: A_1 .. A_na
     (top), B_0 .. B_nb (bottom); a coefficient the true model does not have is zero there. The
     identified ones with bars of ``se`` (a pair (se_A, se_B) of
-    :func:`ehlib.ident.periodic_standard_errors`, drawn at four standard errors) if given."""
+    :func:`ehlib.core.ident.periodic_standard_errors`, drawn at four standard errors) if given."""
     if axes is None:
         _, axes = figure(2, 1, height=5.0, sharex=True)
 

@@ -10,7 +10,7 @@ from .style import MIN_FONT_PT, MM, UM, figure, legend_above
 
 
 def order_map(summary, axes=None, value="rms_ratio"):
-    """Heat maps of where the paper's fixed-order design works (:func:`ehlib.studies.map_summary`):
+    """Heat maps of where the paper's fixed-order design works (:func:`ehlib.report.summaries.map_summary`):
     one panel per noise setting, one above the other; rows order x scheduling, columns
     identification revolutions x excitation; the colour and the upper number the median ``value``
     (the error after two iterations as a share of the nominal), the lower the share of accepted
@@ -45,7 +45,7 @@ def order_map(summary, axes=None, value="rms_ratio"):
 
 
 def band_tradeoff(summary, chosen=None, spool_limit=1.0, axes=None):
-    """The learning band's trade-off (:func:`ehlib.studies.band_summary`), four panels over the
+    """The learning band's trade-off (:func:`ehlib.report.summaries.band_summary`), four panels over the
     bands compared (the highest cam harmonic learnt): the error after two iterations as a share
     of the nominal (RMS and maximum); the final input deviation's RMS in each frequency band (µm);
     its peak (mm); and the main spool's peak travel against its stop (``spool_limit``, in rated

@@ -63,7 +63,7 @@ def block_diagram(ax=None):
     _label(ax, (x0 + 0.35, yb - 0.55), "$e_{\\Delta xam}$")
     _box(ax, (xc, yb), 3.8, 1.5, "periodic repetitive\ncontroller, eq. (15)\n"
          "$Q\\,[q^{-N}(\\cdot) + q^{-N+L} M_j]$")
-    # the default scheduling="output" (ehlib.repetitive): each point's coefficients A_t, B_t act
+    # the default scheduling="output" (ehlib.core.repetitive): each point's coefficients A_t, B_t act
     # at the output sample t they predict
     _box(ax, (xc, 3.75), 3.8, 0.9, "gain scheduling: $A_t$, $B_t$\nat output point $t$",
          fc="#fff6e5")
