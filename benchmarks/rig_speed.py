@@ -12,8 +12,8 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-import ehlib
-from ehlib.rig.simulator import cam, hydraulics, simulator
+from ehlib.rig.simulator import Rig
+from ehlib.rig import cam, hydraulics, simulator
 from ehlib.rig.params import load_rig_parameters
 
 QUIET = dict(encoder_noise=0.0, encoder_resolution=1e-12, pressure_drift_rms=0.0,
@@ -22,7 +22,7 @@ QUIET = dict(encoder_noise=0.0, encoder_resolution=1e-12, pressure_drift_rms=0.0
 
 def solve_ivp_loop(u, params, rtol, atol):
     """The same sampled loop as ehlib.rig.simulator, each sample integrated by solve_ivp (RK45)."""
-    r = ehlib.Rig(seed=0, params=params)
+    r = Rig(seed=0, params=params)
     a_k, b_k, c_k, d_k = r._k          # the benchmark reads the controller to rebuild the loop
     p = hydraulics.pack(params)
     ts = params["sample_time"]
@@ -51,7 +51,7 @@ def solve_ivp_loop(u, params, rtol, atol):
 def main():
     params = load_rig_parameters()
     u10 = np.tile(cam.reference(11.4e-3), 100)          # 10 s
-    r = ehlib.Rig(seed=0)
+    r = Rig(seed=0)
     r.run(u10[:400])                                      # compile / warm up
     t0 = time.perf_counter()
     r.run(u10)

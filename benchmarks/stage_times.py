@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
-import ehlib
+from ehlib.rig.simulator import Rig
 from ehlib.core import ident, lifted, repetitive
 from ehlib.experiments import baseline, iteration, procedure
-from ehlib.rig.simulator import cam
+from ehlib.rig import cam
 
 
 def timed(label, func):
@@ -31,7 +31,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--book", action="store_true", help="also time the book build")
     args = parser.parse_args()
-    rig = ehlib.Rig(seed=0)
+    rig = Rig(seed=0)
     rig.run(np.zeros(400))                                     # compile
     timed("rig: 10 s of closed-loop time", lambda: rig.run(np.tile(cam.reference(11.4e-3), 100)))
     model = ident.random_periodic_arx(200, 18, 18, delay=4, seed=0)

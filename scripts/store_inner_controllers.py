@@ -5,14 +5,15 @@ then implemented, whatever computer later runs the experiments. Synthesising it 
 machine made the simulated rig itself depend on the BLAS kernels of the CPU (the Riccati solutions
 differ in their last digits, and the rest of the book inherits that). This script designs each
 variant's controller (:func:`ehlib.rig.inner_loop.synthesize_hinf_controller`) and writes it with
-full-precision floats; :class:`ehlib.Rig` then runs the stored one. Chapter 2 synthesises the
+full-precision floats; :class:`Rig` then runs the stored one. Chapter 2 synthesises the
 as-built controller again and compares it with the stored one.
 
 Run: ``python scripts/store_inner_controllers.py`` (a few seconds).
 """
 import json
 
-from ehlib.rig.simulator import inner_loop
+from ehlib.rig import inner_loop
+from ehlib.rig.simulator import Rig
 from ehlib.rig.params import load_rig_parameters, rig_variants
 
 

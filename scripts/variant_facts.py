@@ -10,8 +10,8 @@ import argparse
 
 import pandas as pd
 
-from ehlib.rig.simulator import variant_facts
-from ehlib.studies.jobs import rig_facts
+from ehlib.rig import variant_facts
+from ehlib.studies import rig_facts
 
 
 def main():

@@ -20,13 +20,14 @@ STEMS = list(PATHS)
 
 
 #: Real changes the comparison must catch: a chapter run with one setting changed.
-_DESIGN = ("import dataclasses as _dc\nfrom ehlib import designs as _designs\n"
+_DESIGN = ("import dataclasses as _dc\nfrom ehlib.experiments import designs as _designs\n"
            "_designs.DESIGNS['learning'] = _dc.replace(_designs.DESIGNS['learning'], {})\n")
 HEADLINE, FIRST = PATHS["09-learning-from-the-measured-error"], PATHS["06-first-iteration"]
 CHANGES = {
     "learning step 0.5 -> 0.4": (HEADLINE, _DESIGN.format("steps=((0.4, 0.1), (0.3, 0.05))")),
     "model order 2 -> 3": (HEADLINE, _DESIGN.format("order=3")),
-    "seed 0 -> 1": (FIRST, "import ehlib.experiments.procedure as _procedure\n_reproduce = _procedure.reproduce\n"
+    "seed 0 -> 1": (FIRST, "import ehlib.experiments.procedure as _procedure\n"
+                    "_reproduce = _procedure.reproduce\n"
                     "_procedure.reproduce = lambda *a, seed=0, **k: _reproduce(*a, seed=seed + 1, **k)\n"),
 }
 
@@ -35,11 +36,11 @@ CHANGES = {
 #: order does, and guards it (ehlib.report.prose.require). The prelude runs the chapter on a copy of
 #: data/ whose order map has the 400-revolution cells' errors cut to a third.
 STALE = ("import pathlib as _pl, shutil as _sh, tempfile as _tf\nimport pandas as _pd\n"
-         "import ehlib.rig.params as _params\n"
-         "_dir = _pl.Path(_tf.mkdtemp()) / 'data'\n_sh.copytree(_params.DATA_DIR, _dir)\n"
+         "import ehlib.files.csv_tables as _tables\n"
+         "_dir = _pl.Path(_tf.mkdtemp()) / 'data'\n_sh.copytree(_tables.DATA_DIR, _dir)\n"
          "_m = _pd.read_csv(_dir / 'order_map.csv')\n"
          "_m.loc[(_m.revolutions == 400) & (_m.stage == 'iteration 2'), 'rms_error_um'] /= 3\n"
-         "_m.to_csv(_dir / 'order_map.csv', index=False)\n_params.DATA_DIR = _dir\n")
+         "_m.to_csv(_dir / 'order_map.csv', index=False)\n_tables.DATA_DIR = _dir\n")
 STALE_CHAPTER = PATHS["08-conclusions-and-beyond"]
 
 

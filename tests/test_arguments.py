@@ -59,21 +59,26 @@ def test_a_model_given_for_an_operator_is_named():
 import importlib  # noqa: E402
 import inspect  # noqa: E402
 
-from ehlib import # noqa: E402                    nominal
-from ehlib.cli import commands
-from ehlib.core import (checks, fixed_point, ident, stability, structure_by_prediction,
-                           validation)
-from ehlib.deploy import export, runtime
-from ehlib.files import controller_files, csv_tables, logs, model_files
+import ehlib.core  # noqa: E402
+import ehlib.deploy  # noqa: E402
+import ehlib.files  # noqa: E402
+from ehlib.cli import commands  # noqa: E402
+from ehlib.core import (checks, evaluation, fixed_point, harmonics, nominal,  # noqa: E402
+                        stability, structure_by_prediction, validation)
+from ehlib.deploy import export, runtime  # noqa: E402
+from ehlib.files import (controller_files, csv_tables, logs, model_files,  # noqa: E402
+                         nominal_files)
 
-MODULES = ["ehlib.core.ident", "ehlib.core.repetitive", "ehlib.core.lifted", "ehlib.core.learning", "ehlib.files.logs",
-           "ehlib.files.model_files", "ehlib.core.nominal", "ehlib.core.structure_by_prediction", "ehlib.core.validation",
-           "ehlib.core.stability", "ehlib.files.controller_files", "ehlib.core.fixed_point", "ehlib.deploy.export",
-           "ehlib.cli.commands", "ehlib.core.checks"]
+#: The modules used on your own machine, as their layers' __init__ files list them: the whole
+#: core, files and deploy layers, and the command line's functions.
+MODULES = ([f"{layer.__name__}.{m}" for layer in (ehlib.core, ehlib.files, ehlib.deploy)
+            for m in layer.__all__] + ["ehlib.cli.commands"])
 #: Public classes that are results or errors (built by the functions, not called with input).
 RECORDS = {"PoorExcitationWarning", "LoopResult", "LiftedStability", "LearningResult",
            "Certificate", "LogError", "PeriodWarning", "ModelFileError", "StructureChoice",
-           "Validation", "Radius", "ControllerFileError", "Fitted", "Designed", "Learnt"}
+           "Validation", "Radius", "ControllerFileError", "Fitted", "Designed", "Learnt",
+           "Evaluation", "Decision",
+           "nan_metrics"}       # nan_metrics takes no argument
 Z = np.zeros(40)
 CTRL = rc.RepetitiveController(MODEL)
 G = learning.lifted_operator(MODEL)
@@ -157,9 +162,9 @@ CASES = {
     "nominal.Nominal": (lambda f: nominal.Nominal(Z[:3], Z[:3], Z[:3], Z[:3], periods=0),
                         "periods"),
     "nominal.periodic_mean": (lambda f: nominal.periodic_mean(Z, Z, 0), "period"),
-    "nominal.write_nominal": (lambda f: nominal.write_nominal(None, f["dir"] / "n.csv"),
+    "nominal_files.write_nominal": (lambda f: nominal_files.write_nominal(None, f["dir"] / "n.csv"),
                               "nominal"),
-    "nominal.read_nominal": (lambda f: nominal.read_nominal(f["log"], period=-1), "period"),
+    "nominal_files.read_nominal": (lambda f: nominal_files.read_nominal(f["log"], period=-1), "period"),
     "structure_by_prediction.rule": (lambda f: structure_by_prediction.rule(folds=1), "folds"),
     "structure_by_prediction.fit_without": (lambda f: structure_by_prediction.fit_without(Z, Z, 20, 1, 1, 1, Z), "held"),
     "structure_by_prediction.choose_by_prediction": (lambda f: structure_by_prediction.choose_by_prediction(Z, Z, 20, folds=1),
@@ -207,6 +212,16 @@ CASES = {
     "checks.instance": (lambda f: checks.instance("law", 3, str), "law"),
     "ident.not_a_model": (lambda f: ident.not_a_model("G", MODEL, "G"), "G"),
     "checks.callable_": (lambda f: checks.callable_("advance", 3), "advance"),
+    "csv_tables.read_rows": (lambda f: csv_tables.read_rows(f["missing"]), "path"),
+    "csv_tables.read_frame": (lambda f: csv_tables.read_frame(f["missing"]), "path"),
+    "harmonics.harmonic_part": (lambda f: harmonics.harmonic_part(Z[:4], 3, 1), "low"),
+    "harmonics.band_rms": (lambda f: harmonics.band_rms(Z[:1], 0, 0), "signal"),
+    "harmonics.band_rms_hz": (lambda f: harmonics.band_rms_hz(Z, -1.0, [(0, 1)]), "sample_time"),
+    "evaluation.batch_standard_error": (lambda f: evaluation.batch_standard_error(
+        np.zeros((20, 4)), batch=0), "batch"),
+    "evaluation.evaluate_input": (lambda f: evaluation.evaluate_input(None, Z[:3], Z[:4]),
+                                  "in_xam, reference"),
+    "evaluation.accept": (lambda f: evaluation.accept(None, "nominal"), "current"),
 }
 
 
@@ -226,6 +241,6 @@ def test_every_public_function_has_its_wrong_argument():
             if attr.startswith("_") or attr in RECORDS:
                 continue
             if (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == name:
-                public.add(f"{name.split('.')[1]}.{attr}")
+                public.add(f"{name.split('.')[-1]}.{attr}")
     assert public - set(CASES) == set(), "public functions without a wrong-argument test"
     assert set(CASES) - public == set(), "cases for functions that are not public"

@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-import ehlib
+from ehlib.rig.simulator import Rig
 from ehlib.core import ident, lifted, repetitive as rc
 from ehlib.experiments import designs
 from ehlib.report import paper
-from ehlib.rig.simulator import cam
+from ehlib.rig import cam
 from ehlib.core.evaluation import Evaluation, accept, evaluate_input
 from ehlib.rig.params import load_rig_parameters
 from ehlib.experiments.iteration import perturbation_experiment, run_iteration
@@ -21,10 +21,10 @@ Z = np.zeros(100)
 
 CASES = [
     # (description, call, argument named in the message)
-    ("rig: NaN", lambda: ehlib.Rig(seed=0).run(np.array([0.0, np.nan])), "in_xam"),
-    ("rig: 2-D", lambda: ehlib.Rig(seed=0).run(np.zeros((5, 2))), "in_xam"),
-    ("rig: beyond range", lambda: ehlib.Rig(seed=0).run(np.full(5, 1.0)), "in_xam"),
-    ("rig: substeps", lambda: ehlib.Rig(seed=0, substeps=0), "substeps"),
+    ("rig: NaN", lambda: Rig(seed=0).run(np.array([0.0, np.nan])), "in_xam"),
+    ("rig: 2-D", lambda: Rig(seed=0).run(np.zeros((5, 2))), "in_xam"),
+    ("rig: beyond range", lambda: Rig(seed=0).run(np.full(5, 1.0)), "in_xam"),
+    ("rig: substeps", lambda: Rig(seed=0, substeps=0), "substeps"),
     ("params: unknown", lambda: load_rig_parameters(mass=1.0), "mass"),
     ("params: NaN", lambda: load_rig_parameters(moving_mass=float("nan")), "moving_mass"),
     ("cam: N", lambda: cam.reference(N=2.5), "N"),
@@ -65,7 +65,7 @@ CASES = [
     ("lifted: other period", lambda: lifted.monodromy(
         CTRL, ident.PeriodicARXModel.from_lti(LTI, 21)), "plant"),
     ("perturbation: NaN nominal", lambda: perturbation_experiment(
-        ehlib.Rig(seed=0), np.full(200, np.nan)), "in_nom"),
+        Rig(seed=0), np.full(200, np.nan)), "in_nom"),
     ("paper: unknown quantity", lambda: paper.reported("speed"), "quantity"),
     ("iteration: design", lambda: run_iteration(1, None, np.zeros(200), 2, design="other"),
      "design"),
@@ -87,9 +87,9 @@ CASES = [
     ("accept: k", lambda: accept(None, Evaluation(np.zeros((4, 3)), Z[:3], Z[:3]), k="2"), "k"),
     ("evaluation: batch", lambda: Evaluation(np.zeros((4, 3)), Z[:3], Z[:3]).standard_error(
         batch=0), "batch"),
-    ("evaluation: cycles", lambda: evaluate_input(ehlib.Rig(seed=0), Z[:200], Z[:200],
+    ("evaluation: cycles", lambda: evaluate_input(Rig(seed=0), Z[:200], Z[:200],
                                                   cycles=0), "cycles"),
-    ("perturbation: x_nom", lambda: perturbation_experiment(ehlib.Rig(seed=0), np.zeros(200),
+    ("perturbation: x_nom", lambda: perturbation_experiment(Rig(seed=0), np.zeros(200),
                                                             x_nom=Z[:50]), "x_nom"),
 ]
 

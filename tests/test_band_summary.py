@@ -3,7 +3,7 @@ import numpy as np
 import pandas as pd
 
 from ehlib.report import summaries
-from ehlib.studies.jobs import kinds
+from ehlib.studies import kinds
 from ehlib.files.csv_tables import DATA_DIR
 
 

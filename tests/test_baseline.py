@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ehlib.rig.simulator import cam
+from ehlib.rig import cam
 from ehlib.experiments.baseline import run_baseline
 
 

@@ -450,7 +450,7 @@ def test_one_step_prediction_before_the_delay_has_no_input():
 
 
 def test_a_saved_model_keeps_what_it_was_fitted_on(tmp_path):
-    path = LTI.save(tmp_path / "m.json", fitted_on={"log": "run1", "samples": 400})
+    path = model_files.save_model(LTI, tmp_path / "m.json", fitted_on={"log": "run1", "samples": 400})
     assert fitted_on(path) == {"log": "run1", "samples": 400}
     assert model_files.load_model(path).B.tolist() == LTI.B.tolist()
 
@@ -711,7 +711,7 @@ def test_feedforward_follows_its_documented_search(tol, max_cycles):
     assert (res.cycles_total, res.converged) == (n, done)
     assert n > 20                                    # the search went past its first run
     np.testing.assert_array_equal(res.input, ref.input)
-    np.testing.assert_array_equal(ff, stored(ref.input[-1]))
+    np.testing.assert_array_equal(ff, quantised(ref.input[-1]))
 
 
 def test_feedforward_measures_the_last_change_against_the_last_peak():

@@ -6,13 +6,18 @@ option flags.
 """
 import doctest
 import importlib
+import importlib.util
 
 import pytest
 
-MODULES = ["ehlib.core.ident", "ehlib.core.repetitive", "ehlib.core.lifted", "ehlib.core.learning",
-           "ehlib.core.evaluation", "ehlib.core.fixed_point", "ehlib.report.prose", "ehlib.core.checks", "ehlib.files.logs",
-           "ehlib.core.nominal", "ehlib.core.structure_by_prediction", "ehlib.core.validation", "ehlib.core.stability",
-           "ehlib.files.controller_files", "ehlib.deploy.export", "ehlib.core.harmonics", "ehlib.report.ledger"]
+import ehlib
+
+#: Every module of every layer, as the layers' __init__ files list them; the engineer's layers
+#: (core, files, deploy) must hold examples in each module.
+LAYERS = [importlib.import_module(f"ehlib.{layer}") for layer in ehlib.__all__]
+MODULES = [f"{layer.__name__}.{m}" for layer in LAYERS for m in layer.__all__
+           if importlib.util.find_spec(f"{layer.__name__}.{m}") is not None]
+PUBLIC_API = ("ehlib.core.", "ehlib.files.", "ehlib.deploy.")
 
 #: Public objects whose docstring must hold at least one example.
 DOCUMENTED = {
@@ -24,15 +29,16 @@ DOCUMENTED = {
     "ehlib.core.learning": ["lifted_operator", "NormOptimalILC", "run_learning", "simulate_on_model",
                        "step_schedule", "OnlineLearning"],
     "ehlib.core.evaluation": ["Evaluation", "evaluate_input", "accept"],
-    "ehlib.core.fixed_point": ["stored", "Runtime"],
+    "ehlib.core.fixed_point": ["quantised"],
+    "ehlib.deploy.runtime": ["Runtime"],
     "ehlib.files.logs": ["read_log", "read_table", "repeat_share"],
     "ehlib.core.nominal": ["periodic_mean", "Nominal"],
-    "ehlib.core.structure_by_prediction": ["choose_structure", "fit_without"],
+    "ehlib.core.structure_by_prediction": ["choose_by_prediction", "fit_without"],
     "ehlib.core.validation": ["validate", "fit_percent", "free_run"],
     "ehlib.core.stability": ["verdict", "radius_text", "repetitive_radius", "learning_radius"],
     "ehlib.files.controller_files": ["StoredController"],
     "ehlib.deploy.export": ["integer_table", "export"],
-    "ehlib.core.checks": ["integer", "number", "instance", "not_a_model", "callable_"],
+    "ehlib.core.checks": ["integer", "number", "instance", "callable_"],
 }
 
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
@@ -47,7 +53,8 @@ def test_module_doctests_pass(name):
     for test in finder.find(module, name, globs={}):
         runner.run(test)
     result = runner.summarize(verbose=False)
-    assert result.attempted > 0, f"{name}: no doctest examples found"
+    if name.startswith(PUBLIC_API):
+        assert result.attempted > 0, f"{name}: no doctest examples found"
     assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed"
 
 
@@ -56,7 +63,8 @@ def test_testmod_finds_and_passes_the_examples(name):
     """The same examples through ``doctest.testmod``, the way ``python -m doctest`` runs them."""
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=FLAGS)
-    assert result.attempted > 0 and result.failed == 0
+    assert result.failed == 0
+    assert result.attempted > 0 or not name.startswith(PUBLIC_API)
 
 
 @pytest.mark.parametrize("name, qualname",

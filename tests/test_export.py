@@ -11,7 +11,7 @@ import pytest
 
 from ehlib.core import fixed_point as target, ident, repetitive
 from ehlib.deploy import export, runtime
-from ehlib.files import controller_files
+from ehlib.files import controller_files, model_files
 from ehlib.cli import main
 
 PERIOD = 30
@@ -26,7 +26,7 @@ def designed(tmp_path, nominal_input=None, nominal_output=None):
     """A model file, a reference and a nominal written; the controller designed from them."""
     model = true_model()
     model.dt, model.units = 1e-3, ("V", "m")
-    model.save(tmp_path / "m.json")
+    model_files.save_model(model, tmp_path / "m.json")
     j = np.arange(PERIOD)
     reference = 1e-4 * np.sin(2 * np.pi * j / PERIOD) + 3e-5 * np.cos(6 * np.pi * j / PERIOD)
     (tmp_path / "ref.csv").write_text("reference\n" + "\n".join(map(repr, reference.tolist()))
@@ -84,8 +84,8 @@ def test_the_python_runtime_is_the_loop_of_run_repetitive_to_the_last_bit(tmp_pa
     """With a zero nominal the runtime does the very same additions in the same order."""
     model, ctrl = designed(tmp_path)
     stored, loop = reference_loop(ctrl, model)
-    runtime = runtime.load_controller(ctrl)
-    u, _ = closed_loop(runtime.step, model, stored, PERIODS * PERIOD)
+    loaded = runtime.load_controller(ctrl)
+    u, _ = closed_loop(loaded.step, model, stored, PERIODS * PERIOD)
     assert np.array_equal(u, loop.input.reshape(-1))
     assert np.any(loop.repetitive != 0)                 # the correction is in it
 
@@ -96,8 +96,8 @@ def test_the_python_runtime_with_a_nominal_agrees_to_rounding(tmp_path):
     y0 = 2e-3 + 1e-4 * np.cos(2 * np.pi * j / PERIOD)
     model, ctrl = designed(tmp_path, u0, y0)
     stored, loop = reference_loop(ctrl, model)
-    runtime = runtime.load_controller(ctrl)
-    u, _ = closed_loop(runtime.step, model, stored, PERIODS * PERIOD)
+    loaded = runtime.load_controller(ctrl)
+    u, _ = closed_loop(loaded.step, model, stored, PERIODS * PERIOD)
     expected = np.tile(stored.nominal_input, PERIODS) + loop.input.reshape(-1)
     np.testing.assert_allclose(u, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
 
@@ -148,7 +148,7 @@ def test_design_refuses_a_radius_within_its_margin_and_writes_nothing(tmp_path, 
             "--nominal", str(tmp_path / "nominal.csv")]
     stronger = true_model()
     stronger.B = 3.0 * stronger.B                       # a plant three times the model's gain
-    stronger.save(tmp_path / "strong.json")
+    model_files.save_model(stronger, tmp_path / "strong.json")
     capsys.readouterr()
     assert main(base + ["--plant", str(tmp_path / "strong.json"), "--out",
                         str(tmp_path / "no.json")]) == 1

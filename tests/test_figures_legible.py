@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 
 from ehlib.experiments import designs  # noqa: E402
 from ehlib.report import known_answers, plots, summaries
-from ehlib.studies.jobs import jobs as studies, kinds
+from ehlib.studies import jobs as studies, kinds
 from ehlib.core.ident import PeriodicARXModel  # noqa: E402
 from ehlib.files.csv_tables import DATA_DIR  # noqa: E402
 
@@ -41,6 +41,7 @@ def _run():
 def _iteration(index=1, method="repetitive"):
     """An iteration as result_title, scaling_rms, learning_result and learning_curve read it."""
     from ehlib.core.evaluation import Evaluation
+    from ehlib.experiments.methods import METHODS
 
     error = np.vstack([_signal(1.0, k) for k in range(3)])
     check = Evaluation(error=error, input=np.zeros(N), output=-error.mean(axis=0))
@@ -56,7 +57,8 @@ def _iteration(index=1, method="repetitive"):
     data = types.SimpleNamespace(in_nom=np.zeros(N), x_nom=np.zeros(N))
     return types.SimpleNamespace(
         index=index, runs=runs, nominal_check=check, reference=_signal(), data=data,
-        design=types.SimpleNamespace(method=method), structure=(18, 0, "output"), scaling=0.25,
+        design=types.SimpleNamespace(method=METHODS[method]), structure=(18, 0, "output"),
+        scaling=0.25,
         decision=types.SimpleNamespace(verdict="not accepted"), learning=learning,
         simulated_trial_rms=lambda: rms * 0.8, candidate_input=_signal(3.0),
         law=types.SimpleNamespace(G=np.eye(N) * 0.3),
@@ -171,9 +173,11 @@ def test_every_public_figure_function_is_drawn_here():
     import inspect
 
     helpers = {"style", "drawn_text_sizes", "png_bytes", "png_facts", "legibility_problems",
-               "result_title", "robust_range", "control_ss", "reproduction_figures"}
+               "result_title", "robust_range", "control_ss", "reproduction_figures",
+               "figure", "wrap", "legend_above", "legend_right", "legend_below", "legend_top",
+               "set_title"}
     public = {name for name, f in inspect.getmembers(plots, inspect.isfunction)
-              if f.__module__ == plots.__name__ and not name.startswith("_")}
+              if f.__module__.startswith(plots.__name__ + ".") and not name.startswith("_")}
     assert public - helpers == set(DRAWINGS)
 
 

@@ -251,8 +251,8 @@ def test_seeding_with_a_seed_sequence_does_not_change_it():
     from ehlib.experiments.baseline import child_seeds
 
     parent = np.random.SeedSequence(12)
-    first = [s.spawn_key for s in _seeds(parent, 3)]
-    assert first == [s.spawn_key for s in _seeds(parent, 3)]
+    first = [s.spawn_key for s in child_seeds(parent, 3)]
+    assert first == [s.spawn_key for s in child_seeds(parent, 3)]
 
 
 def test_a_learning_that_drives_the_rig_out_of_range_is_recorded_not_raised():

@@ -49,7 +49,7 @@ def test_a_periodic_model_saves_and_loads_exactly(tmp_path):
     noise = 1e-7 * np.random.default_rng(2).standard_normal(u.size)
     fitted = ident.fit_periodic_arx(u, true_model().simulate(u, noise=noise), PERIOD, 2, 1, 1,
                                     window=1)
-    path = fitted.save(tmp_path / "m.json", fitted_on={"log": "run.csv"})
+    path = model_files.save_model(fitted, tmp_path / "m.json", fitted_on={"log": "run.csv"})
     assert_same(fitted, model_files.load_model(path))
     assert model_files.fitted_on(path) == {"log": "run.csv"}
 
@@ -59,8 +59,8 @@ def test_a_time_invariant_model_saves_and_loads_exactly(tmp_path):
     u = np.random.default_rng(0).standard_normal(300)
     fitted = ident.fit_arx(u, lti.simulate(u) + 1e-3 * np.random.default_rng(1).standard_normal(300),
                            na=2, nb=1, delay=2)
-    assert_same(fitted, model_files.load_model(fitted.save(tmp_path / "lti.json")))
-    assert_same(lti, model_files.load_model(lti.save(tmp_path / "plain.json")))   # NaN condition number
+    assert_same(fitted, model_files.load_model(model_files.save_model(fitted, tmp_path / "lti.json")))
+    assert_same(lti, model_files.load_model(model_files.save_model(lti, tmp_path / "plain.json")))   # NaN condition number
 
 
 def test_a_file_that_is_not_a_model_or_is_newer_is_a_clear_error(tmp_path):
@@ -142,15 +142,22 @@ def test_the_command_line_says_what_is_wrong_with_a_log_and_writes_nothing(tmp_p
 
 
 def test_the_library_core_imports_nothing_of_the_rig_the_procedure_or_the_plots():
-    code = ("import sys, ehlib.core.ident, ehlib.core.repetitive, ehlib.core.lifted, ehlib.core.learning, "
-            "ehlib.files.logs, ehlib.files.model_files, ehlib.core.nominal, ehlib.core.structure_by_prediction, ehlib.core.validation, "
-            "ehlib.core.stability, ehlib.files.controller_files, ehlib.deploy.export, ehlib.cli.commands; "
-            "print(' '.join(sorted(m for m in sys.modules if m.startswith('ehlib'))))")
+    """What an engineer imports for their own machine (every module of the core, files and
+    deploy layers, and the command line's functions) loads nothing of the simulated rig, the
+    experiments, the studies or the report, and neither matplotlib nor Dask (the import-linter
+    contracts say so of the code; this says so of a run)."""
+    code = ("import importlib, sys, ehlib.core, ehlib.files, ehlib.deploy\n"
+            "for layer in (ehlib.core, ehlib.files, ehlib.deploy):\n"
+            "    for m in layer.__all__: importlib.import_module(f'{layer.__name__}.{m}')\n"
+            "import ehlib.cli.commands\n"
+            "print(' '.join(sorted(m for m in sys.modules if m.startswith(('ehlib', 'matplotlib', "
+            "'dask', 'distributed')))))")
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=True).stdout.split()
-    forbidden = {"ehlib.rig.simulator", "ehlib.rig.hydraulics", "ehlib.rig.inner_loop", "ehlib.experiments.procedure",
-                 "ehlib.report.plots", "ehlib.rig.variant_facts", "ehlib.experiments.designs", "ehlib.core.evaluation"}
-    assert not forbidden & set(loaded), loaded
+    forbidden = ("ehlib.rig", "ehlib.experiments", "ehlib.studies", "ehlib.report", "matplotlib",
+                 "dask", "distributed")
+    assert not [m for m in loaded if m.startswith(forbidden)], loaded
+    assert "ehlib.core.ident" in loaded and "ehlib.deploy.export" in loaded
 
 
 def test_the_example_plant_is_the_zoh_discretisation_of_its_resonance():

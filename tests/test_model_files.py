@@ -78,13 +78,13 @@ def test_a_missing_field_is_named(tmp_path):
 def test_sample_time_and_units_are_stored_and_used_by_to_control(tmp_path):
     """Finding 8: a model file held no sample time or units; to_control needed dt by hand."""
     model = periodic(dt=0.5e-3, units=("V", "m"))
-    again = model_files.load_model(model.save(tmp_path / "m.json"))
+    again = model_files.load_model(model_files.save_model(model, tmp_path / "m.json"))
     assert again.dt == 0.5e-3 and again.units == ("V", "m")
     lifted = again.to_control()                      # no dt by hand: the stored one
     assert lifted.dt == PERIOD * 0.5e-3
     lti = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1, dt=1e-3,
                          units=("V", "m"))
-    back = model_files.load_model(lti.save(tmp_path / "lti.json"))
+    back = model_files.load_model(model_files.save_model(lti, tmp_path / "lti.json"))
     assert back.to_control().dt == 1e-3 and back.units == ("V", "m")
     with pytest.raises(ValueError, match="dt: the model has no sample time"):
         periodic().to_control()

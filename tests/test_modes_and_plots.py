@@ -10,7 +10,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from ehlib.report import plots  # noqa: E402
-from ehlib.rig.simulator import inner_loop, modes, params
+from ehlib.rig import inner_loop, modes, params
 from ehlib.core.ident import PeriodicARXModel  # noqa: E402
 
 

@@ -9,7 +9,7 @@ import pathlib
 
 from ehlib.experiments import designs
 from ehlib.report import ledger, paper, tables
-from ehlib.rig.simulator import cam, params
+from ehlib.rig import cam, params
 from tests.claims import glued_values
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

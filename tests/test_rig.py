@@ -8,9 +8,9 @@ import control
 import numpy as np
 import pytest
 
-import ehlib
+from ehlib.rig.simulator import Rig
 from ehlib.core import ident
-from ehlib.rig.simulator import cam, hydraulics, inner_loop, simulator
+from ehlib.rig import cam, hydraulics, inner_loop, simulator
 from ehlib.rig.params import load_rig_parameters
 
 QUIET = dict(encoder_noise=0.0, encoder_resolution=1e-12, pressure_drift_rms=0.0,
@@ -62,7 +62,7 @@ def test_small_signal_response_matches_linear_plant(amplitude, friction, tol):
     u = ident.held_uniform(4000, amplitude, hold=7, seed=3)
     over = dict(QUIET) if friction is None else dict(QUIET, coulomb_friction=friction)
     params = load_rig_parameters(**over)
-    y_rig = ehlib.Rig(seed=0, params=params).run(u)
+    y_rig = Rig(seed=0, params=params).run(u)
     y_lin = np.asarray(control.forced_response(inner_loop.inner_plant(params), U=u).outputs)
     rel = float(np.sqrt(np.mean((y_rig - y_lin) ** 2) / np.mean(y_lin ** 2)))
     assert rel < tol
@@ -123,16 +123,16 @@ def test_constant_input_settles_to_itself_with_flow_balance():
 ])
 def test_rig_refuses_bad_input(bad, match):
     with pytest.raises(ValueError, match="in_xam"):
-        ehlib.Rig(seed=0).run(bad)
+        Rig(seed=0).run(bad)
     with pytest.raises(ValueError, match=match):
-        ehlib.Rig(seed=0).run(bad)
+        Rig(seed=0).run(bad)
 
 
 def test_same_seed_same_measurement_other_seed_other_noise():
     u = cam.reference(5e-3)
-    a = ehlib.Rig(seed=4).run(np.tile(u, 3))
-    b = ehlib.Rig(seed=4).run(np.tile(u, 3))
-    c = ehlib.Rig(seed=5).run(np.tile(u, 3))
+    a = Rig(seed=4).run(np.tile(u, 3))
+    b = Rig(seed=4).run(np.tile(u, 3))
+    c = Rig(seed=5).run(np.tile(u, 3))
     np.testing.assert_array_equal(a, b)
     assert np.any(a != c)
     assert np.max(np.abs(a - c)) < 50e-6
@@ -140,27 +140,27 @@ def test_same_seed_same_measurement_other_seed_other_noise():
 
 def test_advance_continues_where_run_stopped():
     u = np.tile(cam.reference(5e-3), 4)
-    whole = ehlib.Rig(seed=2).run(u)
-    r = ehlib.Rig(seed=2)
+    whole = Rig(seed=2).run(u)
+    r = Rig(seed=2)
     r.reset()
     first = r.advance(u[:300])
     # noise is drawn per call, so split runs differ from one call only through the noise
     params = load_rig_parameters(**QUIET)
-    q1 = ehlib.Rig(seed=2, params=params).run(u)
-    q = ehlib.Rig(seed=2, params=params)
+    q1 = Rig(seed=2, params=params).run(u)
+    q = Rig(seed=2, params=params)
     q2 = np.concatenate([q.advance(u[:300]), q.advance(u[300:])])
     np.testing.assert_allclose(q1, q2, atol=1e-12)
     assert first.shape == (300,) and whole.shape == u.shape
 
 
 def test_compiled_and_plain_python_give_the_same_run():
-    code = ("import json, numpy as np, ehlib; from ehlib import cam;"
-            "print(json.dumps(ehlib.Rig(seed=7).run(np.tile(cam.reference(8e-3), 2)).tolist()))")
+    code = ("import json, numpy as np; from ehlib.rig import cam; from ehlib.rig.simulator import Rig;"
+            "print(json.dumps(Rig(seed=7).run(np.tile(cam.reference(8e-3), 2)).tolist()))")
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True, timeout=600)
     plain = np.array(json.loads(out.stdout))
-    compiled = ehlib.Rig(seed=7).run(np.tile(cam.reference(8e-3), 2))
+    compiled = Rig(seed=7).run(np.tile(cam.reference(8e-3), 2))
     np.testing.assert_allclose(plain, compiled, atol=1e-9)
 
 
@@ -172,7 +172,7 @@ def test_saved_cam_profile_is_the_generated_one():
 
 
 def test_the_rig_docstring_example_runs():
-    """The Examples section of :class:`ehlib.Rig` (numpydoc) runs as a doctest."""
+    """The Examples section of :class:`Rig` (numpydoc) runs as a doctest."""
     import doctest
 
     finder = doctest.DocTestFinder()

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from ehlib.deploy import export, runtime
-from ehlib.files import controller_files
+from ehlib.files import controller_files, model_files
 from ehlib.cli import main
 from tests.test_commands import PERIOD, machine_log, run
 from tests.test_export import designed
@@ -137,7 +137,7 @@ def test_a_plant_of_another_period_is_named(fitted, capsys):
     other = fitted / "other.json"
     from ehlib.core import ident
 
-    ident.random_periodic_arx(period=PERIOD - 4, na=3, nb=3, delay=2, seed=1).save(other)
+    model_files.save_model(ident.random_periodic_arx(period=PERIOD - 4, na=3, nb=3, delay=2, seed=1), other)
     status, _, err = run(capsys, "check", fitted / "m.json", "--plant", other)
     assert status == 2 and "other.json: a periodic model of 20 points" in err, err
 

@@ -65,7 +65,7 @@ def test_select_structure_refuses_bad_candidates_and_a_choice_of_nothing():
 
 def test_the_design_with_candidates_is_checked():
     d = designs.design("paper-selected")
-    assert d.candidates == designs.CANDIDATES and d.method == "repetitive"
+    assert d.candidates == designs.CANDIDATES and d.method.name == "repetitive"
     assert {c[2] for c in d.candidates} == {"output", "input"}        # both conventions
     assert min(c[0] for c in d.candidates) == 2 and max(c[0] for c in d.candidates) == 18
     with pytest.raises(ValueError, match="candidates"):
@@ -191,12 +191,12 @@ def test_a_cell_of_the_order_map_reproduces_its_file():
     here."""
     import pandas as pd
     from ehlib.report import summaries
-    from ehlib.studies.jobs import jobs, kinds
+    from ehlib.studies import jobs, kinds
     from ehlib.files.csv_tables import DATA_DIR
     from tests.claims import compare_rows
 
     stored = pd.read_csv(DATA_DIR / "order_map.csv")
-    assert len(stored) == len(jobs.map_cells()) * len(kinds.MAP_SEEDS) * (1 + kinds.ITERATIONS)
+    assert len(stored) == len(kinds.map_cells()) * len(kinds.MAP_SEEDS) * (1 + kinds.ITERATIONS)
     key = (8, 100, 300, "input", "none")
     mask = np.ones(len(stored), bool)
     for column, value in zip(["order", "revolutions", "excitation_um", "scheduling", "noise"], key):
@@ -213,7 +213,7 @@ def test_a_cell_of_the_order_map_reproduces_its_file():
 def test_the_map_summary_counts_what_it_says():
     import pandas as pd
     from ehlib.report import summaries
-    from ehlib.studies.jobs import jobs, kinds
+    from ehlib.studies import jobs, kinds
 
     rows = []
     for seed, (nominal, second, acc) in enumerate([(50.0, 25.0, (True, False)),
@@ -239,7 +239,7 @@ def test_the_command_line_writes_the_choice_of_every_iteration(tmp_path):
     assert main(["reproduce", "--out", str(tmp_path), "--design", "paper-selected",
                  "--iterations", "1", "--seed", "3"]) == 0
     table = pd.read_csv(tmp_path / "table1.csv")
-    chosen = pd.read_csv(tmp_path / "structure_by_control.csv")
+    chosen = pd.read_csv(tmp_path / "selection.csv")
     assert len(chosen) == len(designs.CANDIDATES) and (chosen.iteration == 1).all()
     row = chosen[chosen.chosen].iloc[0]
     assert (row.order, row.window, row.scheduling) == tuple(

@@ -29,9 +29,10 @@ import psutil
 import pytest
 
 from ehlib.cli import main
-from ehlib.studies.jobs import csv_text
 from ehlib.cli.study import regenerate
+from ehlib.studies.jobs import csv_text
 from ehlib.studies.kinds import KINDS, Axis, Kind, read_ints, read_names
+from ehlib.studies.runs import RUNNERS
 from tests.toy_study import toy_job
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -39,20 +40,22 @@ DASK = pathlib.Path(sys.executable).parent / "dask"
 BASELINE = ["study", "baseline", "--rigs", "as-built", "--seeds", "0-3", "--quiet"]
 
 
-TOY = Kind("toy", toy_job,
+TOY = Kind("toy",
            (Axis("--designs", ("x", "y"), lambda t, o: read_names(t, o, ("x", "y")), "names"),
             Axis("--seeds", tuple(range(4)), read_ints, "seeds")),
            lambda a: [(d, s) for d in a["--designs"] for s in a["--seeds"]],
            lambda j: {"design": j[0], "seed": j[1]}, "toy.csv", "a toy study")
 #: The command line with the toy study registered, for a client run as a process of its own.
-TOY_CLIENT = ("import sys; from tests.test_study_cluster import TOY; "
-              "from ehlib.studies.runs import KINDS; KINDS['toy'] = TOY; "
+TOY_CLIENT = ("import sys; from tests.test_study_cluster import TOY, toy_job, csv_text; "
+              "from ehlib.studies.kinds import KINDS; KINDS['toy'] = TOY; "
+              "from ehlib.studies.runs import RUNNERS; RUNNERS['toy'] = (toy_job, csv_text); "
               "from ehlib.cli import main; sys.exit(main(sys.argv[1:]))")
 
 
 @pytest.fixture
 def toy(monkeypatch):
     monkeypatch.setitem(KINDS, "toy", TOY)
+    monkeypatch.setitem(RUNNERS, "toy", (toy_job, csv_text))
 
 
 def toy_csv(jobs):

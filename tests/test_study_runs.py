@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ehlib.studies.jobs import engine, jobs, kinds, runs
+from ehlib.studies import engine, jobs, kinds, runs
 from ehlib.experiments.designs import design
 from ehlib.cli import main
 from ehlib.studies.kinds import KINDS, command, format_values, read_bands, read_ints, resolve
@@ -59,7 +59,7 @@ def test_the_default_jobs_are_the_committed_files_in_their_order():
 
     assert jobs("seeds") == kinds.seed_jobs()
     assert jobs("seeds")[:2] == [(kinds.STUDY_DESIGNS[0], 0), (kinds.STUDY_DESIGNS[0], 1)]
-    assert jobs("order-map") == [(c, s) for c in jobs.map_cells() for s in kinds.MAP_SEEDS]
+    assert jobs("order-map") == [(c, s) for c in kinds.map_cells() for s in kinds.MAP_SEEDS]
     assert len(jobs("baseline")) == 4 * len(kinds.SEEDS)
     band = jobs("band")
     assert band[:2] == [("choice", 9, 0), ("choice", 9, 1)]
@@ -196,7 +196,7 @@ def test_the_command_line_reads_every_kinds_options():
 def test_the_fingerprint_covers_the_files_ehlib_reads():
     from ehlib.files import csv_tables
     from ehlib.report import paper
-    from ehlib.rig.simulator import cam, inner_loop, params
+    from ehlib.rig import cam, inner_loop, params
 
     read = {cam.CAM_FILE, inner_loop.CONTROLLER_FILE, paper.REPORTED_FILE,
             params.PARAMETER_FILE, params.VARIANT_FILE}

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from ehlib.rig.simulator import Rig
-from ehlib.rig.simulator import cam, inner_loop, variant_facts
-from ehlib.studies.jobs import jobs, rig_facts
+from ehlib.rig import cam, inner_loop, variant_facts
+from ehlib.studies import jobs, rig_facts
 from ehlib.cli import main
 from ehlib.rig.params import (load_rig_parameters, rig_variants, variant_overrides,
                                  variant_table, resolve_parameters)
@@ -161,7 +161,7 @@ def test_command_line_reproduce_runs_on_a_variant(tmp_path):
 def test_a_cell_of_the_seed_study_reproduces_its_file():
     """Chapter 8 reads data/seed_study.csv (`python -m ehlib study seeds`); one cell rerun here."""
     import pandas as pd
-    from ehlib.studies.jobs import jobs, kinds
+    from ehlib.studies import jobs, kinds
     from ehlib.files.csv_tables import DATA_DIR
     from tests.claims import compare_rows
 
@@ -178,7 +178,7 @@ def test_a_cell_of_the_seed_study_reproduces_its_file():
 
 def test_the_seed_study_covers_its_jobs():
     import pandas as pd
-    from ehlib.studies.jobs import jobs, kinds
+    from ehlib.studies import jobs, kinds
     from ehlib.files.csv_tables import DATA_DIR
 
     stored = pd.read_csv(DATA_DIR / "seed_study.csv")

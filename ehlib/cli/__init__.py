@@ -7,7 +7,7 @@ import importlib
 import shlex
 import sys
 
-__all__ = ["COMMANDS", "main", "run", "book", "machine", "study", "commands", "arguments"]
+__all__ = ["main", "run", "COMMANDS", "book", "machine", "study", "commands", "arguments"]
 
 #: The commands: name -> (the module of :mod:`ehlib.cli` that parses and runs it, one line of
 #: help). ``python -m ehlib --help`` prints this table without loading any of them.

@@ -86,7 +86,7 @@ class Evaluation:
     noise, eight periods of 50 samples.
 
     >>> import numpy as np
-    >>> from ehlib import evaluation
+    >>> from ehlib.core import evaluation
     >>> rng = np.random.default_rng(0)
     >>> shape = 20e-6 * np.sin(2 * np.pi * np.arange(50) / 50)
     >>> ev = evaluation.Evaluation(error=shape + 1e-6 * rng.standard_normal((8, 50)),
@@ -178,7 +178,7 @@ def evaluate_input(rig, in_xam, reference, cycles=10, settle=3, online=None):
     A stand-in for the rig whose output equals its input, so that the run takes no time:
 
     >>> import numpy as np
-    >>> from ehlib import evaluation
+    >>> from ehlib.core import evaluation
     >>> class Mirror:
     ...     samples = 0
     ...     def advance(self, in_xam):
@@ -334,7 +334,7 @@ def accept(candidate, current, k=2.0, batch=BATCH):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import evaluation
+    >>> from ehlib.core import evaluation
     >>> rng = np.random.default_rng(0)
     >>> shape = 20e-6 * np.sin(2 * np.pi * np.arange(50) / 50)
     >>> def measured(scale):    # forty synthetic periods with 1 micrometre of noise
@@ -359,6 +359,11 @@ def accept(candidate, current, k=2.0, batch=BATCH):
         raise ValueError(f"k: must be a finite number >= 0, got {k!r}")
     if int(batch) != batch or batch < 1:
         raise ValueError(f"batch: must be a positive integer, got {batch}")
+    if not isinstance(current, Evaluation):
+        raise ValueError(f"current: expected an Evaluation, got {type(current).__name__}")
+    if candidate is not None and not isinstance(candidate, Evaluation):
+        raise ValueError(f"candidate: expected an Evaluation or None, got "
+                         f"{type(candidate).__name__}")
     if candidate is None:
         return Decision(False, float("nan"), float("nan"), float("nan"), "no result on the rig")
     margins = {}

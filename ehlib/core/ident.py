@@ -21,7 +21,6 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field
 
-import control
 import numpy as np
 import pandas as pd
 
@@ -70,7 +69,7 @@ def held_uniform(n, amplitude, hold=7, seed=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> u = ident.held_uniform(20, 300e-6, hold=7, seed=0)
     >>> u.shape
     (20,)
@@ -119,7 +118,7 @@ def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> u = np.random.default_rng(0).standard_normal(400)
     >>> y = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=3).simulate(u)
     >>> ident.estimate_delay(u, y)
@@ -216,7 +215,7 @@ class ARXModel:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> m = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.25, 0.25]), delay=1)
     >>> m.na, m.nb
     (1, 1)
@@ -272,7 +271,7 @@ class ARXModel:
         Examples
         --------
         >>> import numpy as np
-        >>> from ehlib import ident
+        >>> from ehlib.core import ident
         >>> m = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1)
         >>> tf = m.to_tf(0.5e-3)
         >>> tf.dt, tf.input_labels, tf.output_labels, tf.name
@@ -281,6 +280,8 @@ class ARXModel:
         >>> round(float(np.real(control.dcgain(tf))), 6)     # B(1) / A(1)
         1.0
         """
+        import control      # optional: python-control only for the conversion to its objects
+
         dt = _sample_time(self, dt)
         # q^-d B(q^-1) / A(q^-1): multiply through by z^(max order) to get polynomials in z
         order = max(self.na, self.delay + self.nb)
@@ -375,7 +376,7 @@ def fit_arx(u, y, na, nb, delay):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> true = ident.ARXModel(A=np.array([1.0, -1.2, 0.5]), B=np.array([0.3, 0.2]), delay=2)
     >>> u = np.random.default_rng(0).standard_normal(300)
     >>> m = ident.fit_arx(u, true.simulate(u), na=2, nb=1, delay=2)
@@ -437,7 +438,7 @@ class PeriodicARXModel:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> lti = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1)
     >>> m = ident.PeriodicARXModel.from_lti(lti, period=8)
     >>> m.period, m.na, m.nb, m.A.shape
@@ -513,6 +514,8 @@ class PeriodicARXModel:
         a controller); :func:`ehlib.core.lifted.lifted_stability` closes the loop around it. ``dt``
         (s) defaults to the model's own sample time; a model without one needs it.
         """
+        import control      # optional: python-control only for the conversion to its objects
+
         dt = _sample_time(self, dt)
         N, na, nb, d = self.period, self.na, self.nb, self.delay
         ny, nu = na, d + nb           # past outputs and inputs the recursion reads
@@ -580,7 +583,7 @@ def not_a_model(name, value, hint):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> from ehlib.core.ident import not_a_model
     >>> m = ident.ARXModel(A=np.array([1.0]), B=np.array([1.0]), delay=1)
     >>> not_a_model("G", m, "learning.lifted_operator(model)")
@@ -672,7 +675,7 @@ def fit_periodic_arx(u, y, period, na, nb, delay, window=0):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> true = ident.random_periodic_arx(period=10, na=2, nb=1, delay=1, seed=0)
     >>> u = np.random.default_rng(1).standard_normal(12 * 10)
     >>> m = ident.fit_periodic_arx(u, true.simulate(u), period=10, na=2, nb=1, delay=1)
@@ -814,7 +817,7 @@ def prediction_error_stats(model, u, y, period, skip=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> m = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1)
     >>> rng = np.random.default_rng(0)
     >>> u = rng.standard_normal(40)

@@ -53,6 +53,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from .fixed_point import matvec, quantised
 from .ident import ARXModel, PeriodicARXModel, not_a_model
@@ -102,7 +103,7 @@ def lifted_operator(model, period=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, learning
+    >>> from ehlib.core import ident, learning
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1)
     >>> G = learning.lifted_operator(model, period=8)
     >>> round(float(G.sum(axis=1)[0]), 6)      # the DC gain B(1) / A(1)
@@ -175,7 +176,7 @@ def harmonic_basis(N, harmonics):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import learning
+    >>> from ehlib.core import learning
     >>> F = learning.harmonic_basis(200, 20)
     >>> F.shape, bool(np.allclose(F.T @ F, np.eye(41)))
     ((200, 41), True)
@@ -279,7 +280,7 @@ class NormOptimalILC:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import learning
+    >>> from ehlib.core import learning
     >>> law = learning.NormOptimalILC(np.eye(3), mu=1e-2, step=1.0)
     >>> np.round(law.update(np.zeros(3), np.array([1.0, 0.0, -1.0])), 3)
     array([ 0.99,  0.  , -0.99])
@@ -390,8 +391,6 @@ class NormOptimalILC:
         step = self.step if step is None else _check_step(step)
         if self.bounds is None:
             return delta_in + step * (matvec(self.gain, e) - matvec(self.leak, delta_in))
-        from scipy.optimize import lsq_linear
-
         lower, upper = self.bounds
         eye = np.eye(self.N)
         stacked = np.vstack([self.G, np.sqrt(self.penalty) * eye,
@@ -441,7 +440,7 @@ class OnlineLearning:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, learning
+    >>> from ehlib.core import ident, learning
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> G = learning.lifted_operator(model, 50)
     >>> law = learning.NormOptimalILC(G, mu=1e-3, step=0.5)
@@ -521,7 +520,7 @@ def simulate_on_model(law, r_delta, steps=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, learning
+    >>> from ehlib.core import ident, learning
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> law = learning.NormOptimalILC(learning.lifted_operator(model, 50), mu=1e-3, step=0.5)
     >>> r_delta = 1e-4 * np.sin(2 * np.pi * np.arange(50) / 50)
@@ -619,7 +618,7 @@ def step_schedule(first, last, trials):
 
     Examples
     --------
-    >>> from ehlib import learning
+    >>> from ehlib.core import learning
     >>> learning.step_schedule(1.0, 0.2, 5)
     array([1. , 0.8, 0.6, 0.4, 0.2])
     >>> learning.step_schedule(1.0, 0.2, 1)
@@ -674,7 +673,7 @@ def run_learning(advance, law, r_delta, trials, hold=3, delta_in=None, steps=Non
     loop reproduces :func:`simulate_on_model`:
 
     >>> import numpy as np
-    >>> from ehlib import ident, learning, repetitive
+    >>> from ehlib.core import ident, learning, repetitive
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> law = learning.NormOptimalILC(learning.lifted_operator(model, 50), mu=1e-3, step=0.5)
     >>> r_delta = 1e-4 * np.sin(2 * np.pi * np.arange(50) / 50)
@@ -791,7 +790,7 @@ def certificate(law, G, r_delta, steps, noise_rms=0.0):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, learning
+    >>> from ehlib.core import ident, learning
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> G = learning.lifted_operator(model, 50)
     >>> r = 1e-4 * np.sin(2 * np.pi * np.arange(50) / 50)

@@ -94,7 +94,7 @@ def monodromy(controller, plant=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, repetitive, lifted
+    >>> from ehlib.core import ident, lifted, repetitive
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> c = repetitive.RepetitiveController(model, period=20)
     >>> X = lifted.monodromy(c)
@@ -169,7 +169,7 @@ def lifted_stability(controller, plant=None, n_dominant=6):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, repetitive, lifted
+    >>> from ehlib.core import ident, lifted, repetitive
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> c = repetitive.RepetitiveController(model, period=20)
     >>> s = lifted.lifted_stability(c)

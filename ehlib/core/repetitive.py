@@ -72,7 +72,7 @@ def q_filter_taps(order=4):
 
     Examples
     --------
-    >>> from ehlib import repetitive
+    >>> from ehlib.core import repetitive
     >>> repetitive.q_filter_taps(1)
     array([0.25, 0.5 , 0.25])
     """
@@ -118,7 +118,7 @@ def zpetc(A, B, delay):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import repetitive
+    >>> from ehlib.core import repetitive
     >>> M, L, b = repetitive.zpetc([1.0, -0.5], [0.5, 0.25], delay=1)
     >>> np.round(M, 4), L, b         # (1 - 0.5 q^-1)(0.25 + 0.5 q^-1) / 0.75^2
     (array([ 0.4444,  0.6667, -0.4444]), 2, 0.5625)
@@ -208,7 +208,7 @@ class RepetitiveController:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, repetitive
+    >>> from ehlib.core import ident, repetitive
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> c = repetitive.RepetitiveController(model, period=20)
     >>> c.N, c.L, c.horizon, c.W.shape, c.q.size
@@ -338,7 +338,7 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, repetitive
+    >>> from ehlib.core import ident, repetitive
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> N = 100
     >>> c = repetitive.RepetitiveController(model, period=N)
@@ -493,7 +493,7 @@ def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, repetitive
+    >>> from ehlib.core import ident, repetitive
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> r_delta = 1e-4 * np.sin(2 * np.pi * np.arange(100) / 100)
     >>> ff, res = repetitive.feedforward(model, r_delta)
@@ -552,7 +552,7 @@ def tracking_metrics(error, last=10):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import repetitive
+    >>> from ehlib.core import repetitive
     >>> error = np.array([[1.0, -1.0, 1.0, -1.0],
     ...                   [0.5, -0.5, 0.5, -0.5]])
     >>> m = repetitive.tracking_metrics(error, last=2)

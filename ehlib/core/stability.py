@@ -168,7 +168,7 @@ def repetitive_radius(controller, plant=None, on="the model", margin=MARGIN):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, repetitive, stability
+    >>> from ehlib.core import ident, repetitive, stability
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> c = repetitive.RepetitiveController(model, period=20)
     >>> r = stability.repetitive_radius(c, on="m.json")
@@ -209,7 +209,7 @@ def learning_radius(law, G=None, on="the model", margin=MARGIN):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, learning, stability
+    >>> from ehlib.core import ident, learning, stability
     >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
     >>> G = learning.lifted_operator(model, 40)
     >>> banded = learning.NormOptimalILC(G, basis=learning.harmonic_basis(40, 5))

@@ -30,6 +30,7 @@ import pandas as pd
 
 from .checks import integer
 from .ident import PeriodicARXModel, regressors
+from .nominal import periodic_mean
 from .validation import fit_percent, free_run
 
 #: Consecutive blocks of periods held out in turn.
@@ -106,10 +107,10 @@ def fit_without(u, y, period, na, nb, delay, held, window=0):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, structure
+    >>> from ehlib.core import ident, structure_by_prediction
     >>> true = ident.random_periodic_arx(period=8, na=2, nb=1, delay=1, seed=0)
     >>> u = np.random.default_rng(1).standard_normal(8 * 12)
-    >>> m = structure.fit_without(u, true.simulate(u), 8, 2, 1, 1, np.zeros(96, bool))
+    >>> m = structure_by_prediction.fit_without(u, true.simulate(u), 8, 2, 1, 1, np.zeros(96, bool))
     >>> bool(np.allclose(m.A, true.A) and np.allclose(m.B, true.B))
     True
     """
@@ -140,7 +141,7 @@ def fit_without(u, y, period, na, nb, delay, held, window=0):
 
 
 def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, window=0,
-                     folds=FOLDS, estimate_nominal=True):
+                         folds=FOLDS, estimate_nominal=True):
     """The structure of eq. (13) for the log ``(u, y)`` by the rule of the module docstring.
 
     Parameters
@@ -175,18 +176,16 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, structure
+    >>> from ehlib.core import ident, structure_by_prediction
     >>> true = ident.random_periodic_arx(period=10, na=2, nb=2, delay=2, seed=1)
     >>> rng = np.random.default_rng(0)
     >>> u = rng.standard_normal(10 * 40)
     >>> y = true.simulate(u, noise=1e-3 * rng.standard_normal(u.size))
-    >>> c = structure.choose_by_prediction(u, y, 10, orders=(1, 2, 3), delays=(1, 2, 3),
-    ...                                estimate_nominal=False)
+    >>> c = structure_by_prediction.choose_by_prediction(u, y, 10, orders=(1, 2, 3),
+    ...                                              delays=(1, 2, 3), estimate_nominal=False)
     >>> c.order, c.nb, c.delay
     (2, 2, 2)
     """
-    from .nominal import periodic_mean
-
     period = integer("period", period, low=1)
     u, y = np.asarray(u, dtype=float), np.asarray(y, dtype=float)
     if u.ndim != 1 or u.shape != y.shape or u.size % period:

@@ -105,7 +105,7 @@ def free_run(model, u, y, start):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident
+    >>> from ehlib.core import ident
     >>> from ehlib.core.validation import free_run
     >>> m = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([1.0]), delay=1)
     >>> u = np.ones(6)
@@ -177,7 +177,7 @@ def validate(model, u, y, period=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import ident, validation
+    >>> from ehlib.core import ident, validation
     >>> true = ident.random_periodic_arx(period=10, na=2, nb=1, delay=1, seed=0)
     >>> u = np.random.default_rng(1).standard_normal(200)
     >>> v = validation.validate(true, u, true.simulate(u))

@@ -46,7 +46,7 @@ class Runtime:
     --------
     >>> import numpy as np
     >>> from ehlib.files.controller_files import StoredController
-    >>> from ehlib.core.fixed_point import Runtime
+    >>> from ehlib.deploy.runtime import Runtime
     >>> table = np.array([1.0, 2.0, 3.0])
     >>> c = StoredController("learning", table, 0 * table, 0 * table, 0.5 * table,
     ...                      np.zeros((3, 0)), L=0, q_order=0)

@@ -154,7 +154,7 @@ class Reproduction:
                            online_validation_radius=it.online_validation_radius,
                            slack_se=it.decision.slack, verdict=it.decision.verdict,
                            order=it.structure[0], window=it.structure[1],
-                           scheduling=it.structure[2] if it.design.method == "repetitive" else "",
+                           scheduling=it.design.method.scheduling(it),
                            criterion_um=(float("nan") if it.selection is None
                                          else it.selection.criterion_um))
             rows.append(row)

@@ -78,7 +78,7 @@ def read_table(path, required, optional=()):
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> from ehlib.files.logs import read_table
+    >>> from ehlib.files.csv_tables import read_table
     >>> folder = pathlib.Path(tempfile.mkdtemp())
     >>> _ = (folder / "t.csv").write_text("output;input\n1,5;2\n3;4\n")
     >>> table = read_table(folder / "t.csv", required=("input", "output"))

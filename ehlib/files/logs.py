@@ -188,7 +188,7 @@ def read_log(path, period, excited=True):
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> from ehlib import logs
+    >>> from ehlib.files import logs
     >>> folder = pathlib.Path(tempfile.mkdtemp())
     >>> _ = (folder / "log.csv").write_text("input,output\n1,0\n2,1\n1,0\n2,1\n")
     >>> logs.read_log(folder / "log.csv", period=2)

@@ -108,6 +108,18 @@ def save_model(model, path, fitted_on=None, nominal=None):
     ------
     ValueError
         ``model`` of another type.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from ehlib.core import ident
+    >>> from ehlib.files.model_files import load_model, save_model
+    >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1, dt=0.5e-3)
+    >>> path = save_model(model, pathlib.Path(tempfile.mkdtemp()) / "model.json")
+    >>> again = load_model(path)
+    >>> bool(np.array_equal(again.A, model.A)), again.dt
+    (True, 0.0005)
     """
     path = pathlib.Path(path)
     data = model_to_dict(model, fitted_on, nominal)

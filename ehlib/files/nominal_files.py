@@ -33,6 +33,17 @@ def write_nominal(nominal, path):
     ------
     ValueError
         ``nominal`` not a :class:`Nominal`.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from ehlib.core.nominal import periodic_mean
+    >>> from ehlib.files.nominal_files import read_nominal, write_nominal
+    >>> u = np.tile([0.0, 1.0, 2.0], 4)
+    >>> path = write_nominal(periodic_mean(u, 2 * u, 3), pathlib.Path(tempfile.mkdtemp()) / "n.csv")
+    >>> read_nominal(path, period=3).output
+    array([0., 2., 4.])
     """
     if not isinstance(nominal, Nominal):
         raise ValueError(f"nominal: expected a Nominal, got {type(nominal).__name__}")

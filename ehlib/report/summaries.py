@@ -151,6 +151,7 @@ def verdict_said(verdict, accepted):
     """An iteration's verdict as Table 1 says it: "accepted", "not accepted", or, within the
     noise of its threshold, which way it fell with that said: "not accepted, within the noise".
 
+    >>> from ehlib.report.summaries import verdict_said
     >>> verdict_said("within the noise", False), verdict_said("accepted", True)
     ('not accepted, within the noise', 'accepted')
     """

@@ -156,6 +156,7 @@ def decimals_apart(values, threshold, fewest=2, most=6):
     from ``threshold`` is shown as the threshold: a spectral radius of 0.99994 against 1 is
     shown as 0.99994, not as 1.00.
 
+    >>> from ehlib.report.tables import decimals_apart
     >>> decimals_apart((0.97, 0.95), 1.0), decimals_apart((0.99994, 0.9999), 1.0)
     (2, 4)
     """

@@ -139,7 +139,8 @@ class Rig:
     Examples
     --------
     >>> import numpy as np
-    >>> from ehlib import Rig, cam
+    >>> from ehlib.rig.simulator import Rig
+    >>> from ehlib.rig import cam
     >>> r = np.tile(cam.reference(9.6e-3), 2)      # two revolutions of the 9.6 mm cam, 0.2 s
     >>> x_am = Rig(seed=0).run(r)
     >>> x_am.shape

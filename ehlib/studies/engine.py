@@ -27,6 +27,7 @@ import hashlib
 import json
 import os
 import platform
+import socket
 import time
 import traceback
 import uuid
@@ -120,8 +121,6 @@ def _require_reachable(address):
     """A ``ValueError`` naming ``scheduler`` unless something listens at a ``tcp://HOST:PORT``
     ``address`` (checked with a plain socket first: a Dask client that fails to connect would
     still try to close itself at exit, and wait); other schemes are left to Dask."""
-    import socket
-
     from distributed.comm.addressing import parse_address, parse_host_port
 
     try:

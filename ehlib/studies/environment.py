@@ -13,6 +13,9 @@ import pathlib
 import platform
 from importlib import metadata
 
+import numpy
+import scipy
+
 #: The packages whose versions decide the book's numbers and pages.
 PACKAGES = ("numpy", "scipy", "control", "slycot", "numba", "pandas", "matplotlib", "myst-nb",
             "jupyter-book", "nbclient")
@@ -30,9 +33,6 @@ def _cpu_model():
 
 def _openblas_libraries():
     """``(package, handle)`` of each OpenBLAS library numpy and scipy ship (their ``*.libs``)."""
-    import numpy
-    import scipy
-
     for package in (numpy, scipy):
         folder = pathlib.Path(package.__path__[0]).parent / f"{package.__name__}.libs"
         for lib in sorted(glob.glob(str(folder / "*openblas*"))):

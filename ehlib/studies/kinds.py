@@ -95,6 +95,12 @@ VARIANT_DESIGNS = ("paper", "paper-selected", "learning")
 VARIANT_SEEDS = SEEDS
 
 
+def map_cells():
+    """The map's cells ``(order, revolutions, excitation_um, scheduling, noise)``, in file order."""
+    return [(o, m, a, sch, n) for n in MAP_NOISE for sch in MAP_SCHEDULINGS for o in MAP_ORDERS
+            for m in MAP_REVOLUTIONS for a in MAP_EXCITATIONS_UM]
+
+
 def seed_jobs(designs=STUDY_DESIGNS, seeds=SEEDS):
     """The ``(design, seed)`` jobs of the seed study, in file order."""
     return [(d, int(s)) for d in designs for s in seeds]
