@@ -64,7 +64,9 @@ test: checks
 checks: env
 	$(MAKE) --no-print-directory -j2 --output-sync=target unit numbers book-check
 
+# the house in layers first (import-linter's contracts in pyproject.toml), then the unit tests
 unit: env
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest tests -q
 
 numbers: env

@@ -36,6 +36,7 @@ import json
 import math
 import pathlib
 import shutil
+import string
 import subprocess
 
 import numpy as np
@@ -47,6 +48,8 @@ from ..files.controller_files import TABLES, StoredController, load_controller_f
 FORMATS = ("c", "json", "csv")
 HEADER = "ehlib_controller.h"
 SOURCE = "ehlib_controller.c"
+#: The C templates, filled by :func:`c_source`.
+TEMPLATES = pathlib.Path(__file__).resolve().parent / "templates"
 
 
 def integer_table(values, bits=TABLE_BITS):
@@ -204,8 +207,15 @@ def _scale(e):
     return f"{float(2.0 ** e).hex()}  /* 2^{e} */"
 
 
+def _template(name):
+    """The text of ``templates/<name>`` beside this module, as a :class:`string.Template`."""
+    return string.Template((TEMPLATES / name).read_text())
+
+
 def c_source(ctrl):
-    """``(header, source)``: the C99 text of ``ctrl`` (module docstring).
+    """``(header, source)``: the C99 text of ``ctrl`` (module docstring), from the templates
+    ``templates/ehlib_controller.h``, ``ehlib_controller.c`` and the step of its law
+    (``step_repetitive.c`` or ``step_learning.c``), filled with its tables.
 
     Parameters
     ----------
@@ -224,94 +234,32 @@ def c_source(ctrl):
     """
     t = tables(ctrl)
     N, L, width, h = ctrl.period, ctrl.L, max(ctrl.width, 1), ctrl.q_order
-    ring = N + h + 1
     about = (f"/* ehlib controller: law {ctrl.law}, period {N} samples"
              + (f", sample time {ctrl.dt!r} s" if ctrl.dt else "")
              + (f", input in {ctrl.units[0]}, output in {ctrl.units[1]}" if ctrl.units else "")
              + ".\n   Written by python -m ehlib export; call ehlib_step once a sample from "
                "point 0 after\n   ehlib_init, with the output measured at that sample: it "
                "returns the command to apply. */\n")
-    header = (about + "#ifndef EHLIB_CONTROLLER_H\n#define EHLIB_CONTROLLER_H\n\n"
-              "#include <stddef.h>\n\n"
-              f"#define EHLIB_PERIOD {N}\n"
-              + (f"#define EHLIB_SAMPLE_TIME {ctrl.dt!r}\n" if ctrl.dt else "")
-              + "\nsize_t ehlib_state_size(void);\n"
-                "void ehlib_init(void *state);\n"
-                "double ehlib_step(void *state, double measured_output);\n\n"
-                "#endif\n")
-    lines = [about, '#include <stdint.h>\n#include "ehlib_controller.h"\n',
-             f"#define N {N}\n#define L {L}\n#define WIDTH {width}\n#define H {h}\n"
-             f"#define RING {ring}\n"]
+    header = _template(HEADER).substitute(
+        about=about, period=N,
+        sample_time=f"#define EHLIB_SAMPLE_TIME {ctrl.dt!r}\n" if ctrl.dt else "")
+    arrays = []
     used = ("nominal_input", "feedforward") + (("reference",) if ctrl.width else ())
     for name in used:                    # the nominal output is not used online: not in the C
         ints, e = t[name]
-        lines.append(_c_array(name.upper(), ints))
-        lines.append(f"static const double {name.upper()}_SCALE = {_scale(e)};\n")
+        arrays.append(_c_array(name.upper(), ints))
+        arrays.append(f"static const double {name.upper()}_SCALE = {_scale(e)};\n")
     if ctrl.width:
         ints, e = t["weights"]
-        lines.append(_c_array("WEIGHTS", ints))
-        lines.append(f"static const double WEIGHTS_SCALE = {_scale(e)};\n")
+        arrays.append(_c_array("WEIGHTS", ints))
+        arrays.append(f"static const double WEIGHTS_SCALE = {_scale(e)};\n")
         ints, e = t["q"]
-        lines.append(_c_array("Q", ints[::-1]))
-        lines.append(f"static const double Q_SCALE = {_scale(e)};\n")
-    lines.append("""
-typedef struct {
-    unsigned long long k;     /* samples since ehlib_init */
-    double e[WIDTH];          /* the last errors: e(k) at k mod WIDTH */
-    double u_rep[RING];       /* the repetitive correction: u_rep(k) at k mod RING */
-    double w[RING];           /* the corrections w(k) at k mod RING */
-} ehlib_state;
-
-size_t ehlib_state_size(void) { return sizeof(ehlib_state); }
-
-void ehlib_init(void *state)
-{
-    ehlib_state *s = (ehlib_state *)state;
-    unsigned int i;
-    s->k = 0;
-    for (i = 0; i < WIDTH; i++) s->e[i] = 0.0;
-    for (i = 0; i < RING; i++) { s->u_rep[i] = 0.0; s->w[i] = 0.0; }
-}
-
-double ehlib_step(void *state, double measured_output)
-{
-    ehlib_state *s = (ehlib_state *)state;
-    unsigned long long k = s->k;
-    unsigned int j = (unsigned int)(k % N);
-""")
-    if not ctrl.width:
-        lines.append("""    s->k = k + 1;
-    (void)measured_output;
-    return NOMINAL_INPUT[j] * NOMINAL_INPUT_SCALE + FEEDFORWARD[j] * FEEDFORWARD_SCALE;
-}
-""")
-    else:
-        lines.append("""    double acc;
-    unsigned int l, c;
-    s->k = k + 1;
-    s->e[k % WIDTH] = REFERENCE[j] * REFERENCE_SCALE - measured_output;
-    if (k >= L) {
-        unsigned long long kw = k - L;
-        unsigned int p = (unsigned int)(kw % N);
-        acc = (WEIGHTS[p][0] * WEIGHTS_SCALE) * s->e[k % WIDTH];
-        for (l = 1; l < WIDTH; l++)
-            acc = acc + (WEIGHTS[p][l] * WEIGHTS_SCALE) * s->e[(k + WIDTH - l) % WIDTH];
-        s->w[kw % RING] = acc;
-    }
-    {
-        unsigned long long first = k + 1;      /* k - N - H, modulo RING */
-        unsigned int i = (unsigned int)(first % RING);
-        acc = (Q[0] * Q_SCALE) * (s->u_rep[i] + s->w[i]);
-        for (c = 1; c <= 2 * H; c++) {
-            i = (unsigned int)((first + c) % RING);
-            acc = acc + (Q[c] * Q_SCALE) * (s->u_rep[i] + s->w[i]);
-        }
-    }
-    s->u_rep[k % RING] = acc;
-    return NOMINAL_INPUT[j] * NOMINAL_INPUT_SCALE + (FEEDFORWARD[j] * FEEDFORWARD_SCALE + acc);
-}
-""")
-    return header, "".join(lines)
+        arrays.append(_c_array("Q", ints[::-1]))
+        arrays.append(f"static const double Q_SCALE = {_scale(e)};\n")
+    step = (TEMPLATES / ("step_repetitive.c" if ctrl.width else "step_learning.c")).read_text()
+    source = _template(SOURCE).substitute(about=about, period=N, preview=L, width=width, reach=h,
+                                          ring=N + h + 1, tables="".join(arrays), step=step)
+    return header, source
 
 
 class CompiledController:

@@ -37,6 +37,7 @@ import pandas as pd
 from ..files import csv_tables
 from ..rig import cam
 from .prose import claim_said
+from .prose import count as count_words
 
 #: Bootstrap resamples of the median's interval.
 RESAMPLES = 10000
@@ -209,8 +210,7 @@ def per_seed(claim, rows, paired=None, baseline=None):
         q = _stage(rows, it1, "pe_periodic_um") / _stage(rows, it1, "pe_lti_um")
     elif c.id == "largest-difference-near-nose":
         j = _stage(rows, it1, "pe_gap_point")
-        n = cam.N_DEFAULT
-        q = np.minimum((j - cam.NOSE) % n, (cam.NOSE - j) % n)
+        q = pd.Series(cam.distance_to_nose(j.to_numpy()), index=j.index)
     elif c.id in ("lifted-stable", "stable-on-validation-model"):
         r = rows[rows.stage != "nominal"]
         if c.id == "lifted-stable":
@@ -370,6 +370,33 @@ def lookup(table, claim, design, rig="as-built"):
     if len(hit) != 1:
         raise ValueError(f"claim: no single ledger row for ({claim!r}, {design!r}, {rig!r})")
     return hit.iloc[0]
+
+
+def verdicts(table, design, rig="as-built", pct=True, count=True, **ids):
+    """The ledger rows of ``design`` (on ``rig``) named for the prose: for each ``key=claim`` of
+    ``ids``, ``key`` (the verdict), ``key_median`` and, with ``pct``, ``key_pct`` (the median in
+    per cent), with ``count``, ``key_count`` (on how many seeds the criterion holds, in words).
+    A dict, for :func:`ehlib.report.tables.glue_numbers`."""
+    out = {}
+    for key, claim in ids.items():
+        r = lookup(table, claim, design, rig)
+        out.update({key: r.verdict, f"{key}_median": r["median"]})
+        if pct:
+            out[f"{key}_pct"] = 100 * r["median"]
+        if count:
+            out[f"{key}_count"] = count_words(r.holds, r.seeds)
+    return out
+
+
+def rigs_where(table, claim, design, rigs, ok=("holds", "holds in part")):
+    """On which of ``rigs`` the claim's verdict for ``design`` is one of ``ok``, in words: "all 4
+    rigs", or a count with the rigs named (each that holds only in part said so)."""
+    rows = table[(table.claim == claim) & (table.design == design)].set_index("rig").verdict
+    rigs = list(rigs)
+    good = [r for r in rigs if rows.get(r) in ok]
+    named = [r if rows[r] == "holds" else f"{r} in part" for r in good]
+    listed = len(good) not in (0, len(rigs)) or any(rows[r] != "holds" for r in good)
+    return count_words(len(good), len(rigs), "rigs") + (f" ({', '.join(named)})" if listed else "")
 
 
 #: What the book's summaries (the introduction, chapter 8, the README) say of a claim, by its

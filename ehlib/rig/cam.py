@@ -39,6 +39,18 @@ def near_nose(half_width=NEAR_NOSE, N=N_DEFAULT):
     return slice(NOSE - int(half_width), NOSE + int(half_width) + 1)
 
 
+def distance_to_nose(j, N=N_DEFAULT):
+    """Points from :data:`NOSE` to the point(s) ``j`` of the period, either way round it.
+
+    >>> from ehlib.rig import cam
+    >>> cam.distance_to_nose(92), cam.distance_to_nose(199)
+    (12, 81)
+    """
+    j = np.asarray(j)
+    out = np.minimum((j - NOSE) % N, (NOSE - j) % N)
+    return int(out) if out.ndim == 0 else out
+
+
 def reference(peak=11.4e-3, N=N_DEFAULT, width=120, nose=NOSE):
     """Cam lift r(j), j = 0..N-1, in metres, with peak ``peak`` (m) at index ``nose``."""
     if int(N) != N or N < 4:
