@@ -26,27 +26,11 @@ parts:
       - file: book/references
       - file: book/api/index
         sections:
-          - file: book/api/ident
-          - file: book/api/repetitive
-          - file: book/api/lifted
-          - file: book/api/learning
-          - file: book/api/target
-          - file: book/api/evaluation
-          - file: book/api/logs
-          - file: book/api/model_io
-          - file: book/api/nominal
-          - file: book/api/structure
-          - file: book/api/validation
-          - file: book/api/stability
-          - file: book/api/controller_file
-          - file: book/api/export
-          - file: book/api/commands
-          - file: book/api/checks
+          - file: book/api/core
+          - file: book/api/files
+          - file: book/api/deploy
           - file: book/api/rig
-          - file: book/api/cam
-          - file: book/api/designs
-          - file: book/api/selection
-          - file: book/api/baseline
-          - file: book/api/iteration
-          - file: book/api/procedure
-          - file: book/api/engine
+          - file: book/api/experiments
+          - file: book/api/studies
+          - file: book/api/report
+          - file: book/api/cli
