@@ -64,7 +64,8 @@ def main():
     numpy = median_cpu([py, "-c", "import numpy"], args.repeat)
     top = median_cpu([py, "-m", "ehlib", "--help"], args.repeat)
     print(f"{'command':<44s} {'CPU s':>7s}  note")
-    print(f"{'python -c \"import numpy\"':<44s} {numpy:7.3f}")
+    label = 'python -c "import numpy"'
+    print(f"{label:<44s} {numpy:7.3f}")
     ok_help = top <= HELP_RATIO * numpy
     print(f"{'python -m ehlib --help':<44s} {top:7.3f}  {top / numpy:.1f}x import numpy "
           f"(target at most {HELP_RATIO:g}x: {'met' if ok_help else 'NOT met'})")

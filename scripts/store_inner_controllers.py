@@ -12,7 +12,7 @@ Run: ``python scripts/store_inner_controllers.py`` (a few seconds).
 """
 import json
 
-from ehlib.rig import inner_loop
+from ehlib.rig import inner_controllers, inner_loop
 from ehlib.rig.simulator import Rig
 from ehlib.rig.params import load_rig_parameters, rig_variants
 
@@ -20,13 +20,13 @@ from ehlib.rig.params import load_rig_parameters, rig_variants
 def main():
     entries = [inner_loop.controller_entry(name, load_rig_parameters(variant=name))
                for name in rig_variants()]
-    data = {"format": inner_loop.CONTROLLER_FORMAT,
+    data = {"format": inner_controllers.CONTROLLER_FORMAT,
             "about": "as-built discrete inner H-infinity controllers K(z) = C (zI - A)^-1 B + D "
                      "from e (m) to v3m (V), one per rig variant, written by "
                      "scripts/store_inner_controllers.py; a rig whose design parameters and "
                      "weights equal an entry's runs that entry",
             "controllers": entries}
-    inner_loop.CONTROLLER_FILE.write_text(json.dumps(data, indent=1) + "\n")
+    inner_controllers.CONTROLLER_FILE.write_text(json.dumps(data, indent=1) + "\n")
     for e in entries:
         print(f"{e['variant']:<12s} gamma = {e['gamma']:.4f}, {len(e['A'])} states")
 

@@ -33,6 +33,8 @@ ALLOWED = {
         "optional: python-control only to convert a model to its objects",
     ("ehlib.core.ident", "to_control", "control"):
         "optional: python-control only to convert a model to its objects",
+    ("ehlib.core.learning", "update", "scipy.optimize"):
+        "scipy.optimize (0.4 s to import) only for a learning law with input bounds",
     ("ehlib.report.tables", "glue_numbers", "myst_nb"):
         "optional: myst-nb's glue exists only in the book's environment",
     ("ehlib.report.plots.style", "_show_figures_with_their_smallest_text", "IPython"):
@@ -40,6 +42,8 @@ ALLOWED = {
     ("ehlib.report.plots.style", "_show_figures_with_their_smallest_text",
      "matplotlib_inline.backend_inline"):
         "optional: the inline backend only in a notebook's kernel",
+    ("ehlib.rig.simulator", "inner_controller", ".inner_loop"):
+        "python-control and slycot only to design an inner loop no stored design matches",
     ("ehlib.studies.engine", "connect", "dask"): "optional: Dask (the studies extra)",
     ("ehlib.studies.engine", "connect", "dask.distributed"): "optional: Dask (the studies extra)",
     ("ehlib.studies.engine", "_require_reachable", "distributed.comm.addressing"):

@@ -196,9 +196,9 @@ def test_the_command_line_reads_every_kinds_options():
 def test_the_fingerprint_covers_the_files_ehlib_reads():
     from ehlib.files import csv_tables
     from ehlib.report import paper
-    from ehlib.rig import cam, inner_loop, params
+    from ehlib.rig import cam, inner_controllers, params
 
-    read = {cam.CAM_FILE, inner_loop.CONTROLLER_FILE, paper.REPORTED_FILE,
+    read = {cam.CAM_FILE, inner_controllers.CONTROLLER_FILE, paper.REPORTED_FILE,
             params.PARAMETER_FILE, params.VARIANT_FILE}
     assert {csv_tables.DATA_DIR / name for name in engine.INPUT_FILES} == read
     assert len(engine.code_fingerprint()) == 16

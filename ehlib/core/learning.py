@@ -53,7 +53,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 from .fixed_point import matvec, quantised
 from .ident import ARXModel, PeriodicARXModel, not_a_model
@@ -398,6 +397,8 @@ class NormOptimalILC:
         target = np.concatenate([e, np.zeros(self.N), -np.sqrt(self.input_penalty) * delta_in])
         # the change that brings the input within bounds (an input outside is pulled back), then
         # the step; a step above 1 could overshoot the bounds, so the result is clipped to them
+        from scipy.optimize import lsq_linear    # optional: only for a law with input bounds
+
         du = lsq_linear(stacked, target, bounds=(lower - delta_in, upper - delta_in)).x
         return np.clip(delta_in + step * du, lower, upper)
 

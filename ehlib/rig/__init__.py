@@ -1,5 +1,5 @@
 """The simulated rig that stands in for the hardware: physics, inner loop, parameters, the cam
 and the named variants. The algorithms see only :class:`ehlib.rig.simulator.Rig`."""
 
-__all__ = ["params", "hydraulics", "inner_loop", "faults", "simulator", "cam", "modes",
-           "variant_facts"]
+__all__ = ["params", "hydraulics", "inner_controllers", "inner_loop", "faults", "simulator",
+           "cam", "modes", "variant_facts"]

@@ -13,14 +13,12 @@ The systems carry signal names: ``v3m`` (V) into the linearisation, ``x`` (m) ou
 (m) into the controller, ``v3m`` out; ``in_xam`` into P_o and ``x_am`` out of it. Their frequency
 responses are evaluated with :func:`frequency_response`, not by calling the system: the states
 span pressures in Pa and positions in m, and python-control 0.10's evaluation of the 18-state P_o
-(``sys(z)``, ``control.frequency_response``) is wrong there: |P_o| = 0.39 at 10 Hz and 0.006 at
+(``sys(z)``, ``control.frequency_response``) is wrong there: ``|P_o|`` = 0.39 at 10 Hz and 0.006 at
 50 Hz, where the impulse response, scipy and the rig give 0.98 and 0.70.
 """
 from __future__ import annotations
 
 import functools
-import json
-import pathlib
 import warnings
 
 import control
@@ -28,18 +26,8 @@ import numpy as np
 from scipy.linalg import matrix_balance
 
 from . import hydraulics
-from ..files.csv_tables import DATA_DIR
+from .inner_controllers import HINF_WEIGHTS, design_key, stored_controller
 from .params import load_rig_parameters
-
-#: Mixed-sensitivity weights (continuous time, on the plant normalised to unit DC gain):
-#: W1 = (s/M1 + wb) / (s + wb*A1) on S (near-integral action, S bandwidth wb, peak M1),
-#: W2 = k_lo (s/wu + 1) / (s k_lo/(wu k_hi) + 1) on K S (control effort, rising from k_lo to k_hi),
-#: W3 = (s + wt/M3) / (eps*s + wt) on T (roll-off above wt for the unmodelled valve dynamics).
-#: ``wb`` is replaced by 2 pi times the rig parameter ``inner_loop_bandwidth`` (data file).
-HINF_WEIGHTS = {"wb": 2 * np.pi * 20.0, "M1": 1.5, "A1": 1e-4,
-                "k_lo": 0.01, "k_hi": 2.0, "wu": 2 * np.pi * 50.0,
-                "wt": 2 * np.pi * 120.0, "M3": 1.5, "eps": 0.1}
-
 
 def linearize(params=None, state=None, v3m=0.0, p_s=None):
     """Jacobian linearisation of the physics about ``state`` (default: rest at x = 0).
@@ -69,13 +57,6 @@ def _weights(w):
     return w1, w2, w3
 
 
-#: Parameters the design model does not depend on (noise, pump, integration, input check): left out
-#: of the design's cache key, so that a quiet or differently integrated rig reuses the design.
-_NOT_IN_DESIGN = frozenset({"encoder_resolution", "encoder_noise", "pressure_drift_rms",
-                            "pressure_drift_time", "pressure_ripple", "pressure_ripple_frequency",
-                            "substeps", "input_limit"})
-
-
 @functools.lru_cache(maxsize=16)
 def _design(param_items, weight_items):
     params = dict(param_items)
@@ -100,20 +81,6 @@ def _design(param_items, weight_items):
     return k_d, float(gamma)
 
 
-#: The as-built inner controllers, one per rig variant (``scripts/store_inner_controllers.py``).
-CONTROLLER_FILE = DATA_DIR / "inner_controllers.json"
-CONTROLLER_FORMAT = 1
-
-
-def _design_key(params, weights):
-    """The parameters and weights an inner-loop design depends on, as two plain dicts."""
-    params = load_rig_parameters() if params is None else params
-    if weights is None:
-        weights = dict(HINF_WEIGHTS, wb=2 * np.pi * params["inner_loop_bandwidth"])
-    design_params = {k: float(v) for k, v in params.items() if k not in _NOT_IN_DESIGN}
-    return design_params, {k: float(v) for k, v in weights.items()}
-
-
 def synthesize_hinf_controller(params=None, weights=None):
     """Design the inner-loop controller K(z) afresh: ``(K_d, gamma)``, see :func:`hinf_controller`.
 
@@ -122,45 +89,26 @@ def synthesize_hinf_controller(params=None, weights=None):
     the stored result (:func:`stored_hinf_controller`), as hardware runs the controller that was
     once designed and burnt into it.
     """
-    design_params, weights = _design_key(params, weights)
+    design_params, weights = design_key(params, weights)
     return _design(tuple(sorted(design_params.items())), tuple(sorted(weights.items())))
-
-
-@functools.lru_cache(maxsize=1)
-def _stored_entries(path):
-    path = pathlib.Path(path)
-    if not path.is_file():
-        return ()
-    data = json.loads(path.read_text())
-    if not isinstance(data, dict) or data.get("format") != CONTROLLER_FORMAT:
-        raise ValueError(f"path: {path} is not an inner-controller file of format "
-                         f"{CONTROLLER_FORMAT}")
-    return tuple(data["controllers"])
-
-
-def _to_system(entry):
-    a = np.array(entry["A"], dtype=float)
-    b = np.array(entry["B"], dtype=float).reshape(-1, 1)
-    c = np.array(entry["C"], dtype=float).reshape(1, -1)
-    d = np.array([[float(entry["D"])]])
-    return control.ss(a, b, c, d, entry["dt"], inputs="e", outputs="v3m", name="K_hinf")
 
 
 def stored_hinf_controller(params=None, weights=None, path=None):
     """The stored as-built controller ``(K_d, gamma)`` designed for exactly these parameters and
-    weights, or ``None`` when ``data/inner_controllers.json`` holds none for them (a rig whose
-    design parameters were changed by hand: it is designed afresh, see :func:`hinf_controller`).
-    The values are stored to the last bit (JSON floats round-trip exactly)."""
-    design_params, weights = _design_key(params, weights)
-    for entry in _stored_entries(str(path or CONTROLLER_FILE)):
-        if entry["design_parameters"] == design_params and entry["weights"] == weights:
-            return _to_system(entry), float(entry["gamma"])
-    return None
+    weights, as a ``control.StateSpace`` (:func:`ehlib.rig.inner_controllers.stored_controller`),
+    or ``None`` when ``data/inner_controllers.json`` holds none for them (a rig whose design
+    parameters were changed by hand: it is designed afresh, see :func:`hinf_controller`)."""
+    found = stored_controller(params, weights, path)
+    if found is None:
+        return None
+    (a, b, c, d), dt, gamma = found
+    return (control.ss(a, b.reshape(-1, 1), c.reshape(1, -1), [[d]], dt, inputs="e",
+                       outputs="v3m", name="K_hinf"), gamma)
 
 
 def controller_entry(variant, params, weights=None):
     """One entry of the controller file: the variant's design inputs and its synthesised K(z)."""
-    design_params, weights = _design_key(params, weights)
+    design_params, weights = design_key(params, weights)
     k_d, gamma = synthesize_hinf_controller(params, weights)
     return {"variant": variant, "design_parameters": design_params, "weights": weights,
             "gamma": gamma, "dt": float(k_d.dt),
@@ -221,7 +169,7 @@ def zeros(sys):
     """Transmission zeros of ``sys``, computed on its balanced realisation (:func:`balanced`).
 
     On the unbalanced 18-state P_o, ``sys.zeros()`` returns zeros that move by orders of
-    magnitude from one BLAS kernel set to another (a pair near |z| = 79 on one, 34 on another);
+    magnitude from one BLAS kernel set to another (a pair near ``|z|`` = 79 on one, 34 on another);
     balanced, they agree to many digits.
     """
     return balanced(sys).zeros()
@@ -258,10 +206,10 @@ def loop_margins(params=None, weights=None, f_hz=None):
     The loop L(z) = P_o'(z) K(z) (the ZOH plant without the Coulomb term, as for the design, and
     the discrete H-infinity controller) on a grid ``f_hz`` (default 0.05 Hz steps up to the
     Nyquist frequency). Keys: ``gamma``; ``bandwidth_hz`` the -3 dB frequency of P_o = L / (1 + L)
-    (relative to its DC gain); ``crossover_hz`` and ``phase_margin_deg`` at the lowest |L| = 1;
-    ``gain_margin_db`` the smallest 1/|L| at a phase crossover (L real and negative) and
-    ``phase_crossover_hz`` where; ``sensitivity_peak`` max |1/(1 + L)| and its frequency;
-    ``complementary_peak`` max |P_o|; ``spectral_radius`` of P_o (below 1: stable).
+    (relative to its DC gain); ``crossover_hz`` and ``phase_margin_deg`` at the lowest ``|L| = 1``;
+    ``gain_margin_db`` the smallest ``1/|L|`` at a phase crossover (L real and negative) and
+    ``phase_crossover_hz`` where; ``sensitivity_peak`` max ``|1/(1 + L)|`` and its frequency;
+    ``complementary_peak`` max ``|P_o|``; ``spectral_radius`` of P_o (below 1: stable).
     """
     params = load_rig_parameters() if params is None else params
     ts = params["sample_time"]
@@ -327,7 +275,7 @@ def linearize_along(record, indices, params=None):
 
 
 def load_pressure_gain(state, params=None):
-    """Flow-gain factor sqrt((p_s - |p_L|) / p_s) of the valve at a state (Merritt eq. 5-47)."""
+    """Flow-gain factor ``sqrt((p_s - |p_L|) / p_s)`` of the valve at a state (Merritt eq. 5-47)."""
     params = load_rig_parameters() if params is None else params
     p_load = state[4] - state[5]
     return float(np.sqrt(max(params["supply_pressure"] - abs(p_load), 0.0) /

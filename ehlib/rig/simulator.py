@@ -26,12 +26,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
 
 from . import hydraulics
 from .._jit import jit
 from .hydraulics import rk4_step
-from .inner_loop import hinf_controller
+from .inner_controllers import stored_controller
 from .faults import RIG_FAULTS, OutOfRange, RigFault  # noqa: F401 (the rig's faults, named here too)
 from .params import resolve_parameters
 
@@ -70,6 +69,36 @@ def _loop(s, xi, in_xam, p_supply, noise, p, a_k, b_k, c_k, d_k, h, n_sub, resol
 
 
 _loop = jit(_loop)
+
+
+@jit
+def _ar1(shocks, phi, last):
+    """``d(k) = phi d(k-1) + shocks(k)`` from ``d(-1) = last`` (the first-order filter that
+    ``scipy.signal.lfilter([1], [1, -phi], shocks, zi=[phi last])`` is, in its order of
+    operations: the same numbers to the last bit)."""
+    out = np.empty(shocks.shape[0])
+    z = phi * last
+    for k in range(shocks.shape[0]):
+        d = shocks[k] + z
+        out[k] = d
+        z = phi * d
+    return out
+
+
+def inner_controller(params):
+    """The inner H-infinity controller of a rig with ``params``, as the arrays ``(A_K, B_K,
+    C_K, D_K)`` its loop runs: the stored as-built design (:mod:`ehlib.rig.inner_controllers`),
+    or, for parameters no stored design matches, one designed afresh."""
+    found = stored_controller(params)
+    if found is not None:
+        (a, b, c, d), _, _ = found
+    else:
+        from .inner_loop import synthesize_hinf_controller   # python-control, to design one
+
+        k_d, _ = synthesize_hinf_controller(params)
+        a, b, c, d = k_d.A, k_d.B[:, 0], k_d.C[0, :], k_d.D[0, 0]
+    return (np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float),
+            np.ascontiguousarray(c, dtype=float), float(d))
 
 def _check_input(in_xam, limit):
     arr = np.asarray(in_xam, dtype=float)
@@ -165,10 +194,7 @@ class Rig:
                 raise ValueError(f"substeps: must be a positive integer, got {substeps}")
             self._params["substeps"] = float(substeps)
         self._p = hydraulics.pack(self._params)
-        k_d, _ = hinf_controller({k: v for k, v in self._params.items() if k != "substeps"})
-        self._k = (np.ascontiguousarray(k_d.A, dtype=float),
-                   np.ascontiguousarray(k_d.B[:, 0], dtype=float),
-                   np.ascontiguousarray(k_d.C[0, :], dtype=float), float(k_d.D[0, 0]))
+        self._k = inner_controller({k: v for k, v in self._params.items() if k != "substeps"})
         self._rng = np.random.default_rng(seed)
         self._drift = self._params["pressure_drift_rms"] * self._rng.standard_normal()
         self._ripple_phase = self._rng.uniform(0, 2 * math.pi)
@@ -196,7 +222,7 @@ class Rig:
         phi = math.exp(-ts / pr["pressure_drift_time"])
         shocks = self._rng.standard_normal(n) * pr["pressure_drift_rms"] * math.sqrt(1 - phi * phi)
         # d(k) = phi d(k-1) + shock(k), continuing from the last value (an AR(1) filter)
-        drift, _ = lfilter([1.0], [1.0, -phi], shocks, zi=[phi * self._drift])
+        drift = _ar1(shocks, phi, self._drift)
         self._drift = float(drift[-1])
         t = (self._k_total + np.arange(n)) * ts
         ripple = pr["pressure_ripple"] * np.sin(2 * math.pi * pr["pressure_ripple_frequency"] * t

@@ -6,7 +6,7 @@ the comparison of builds (not for algorithms, which see only :class:`ehlib.Rig`)
 
 * :func:`linear_facts` -- from the parameters and the linearisation at rest: the oil-column mode
   and the other modes of P_o'(s), the loop velocity constant, the inner loop's margins and speed,
-  |P_o| at the cam harmonics, and what the 11.4 mm cam asks of the load and the valve;
+  ``|P_o|`` at the cam harmonics, and what the 11.4 mm cam asks of the load and the valve;
 * :func:`physics_run` -- the load pressure and spool travel over a revolution of a periodic
   input (the baseline's facts, :func:`ehlib.studies.jobs.variant_study.baseline_facts`, run it with
   the baseline's steady-state input).
@@ -71,8 +71,8 @@ def modes(params):
     """The modes of P_o'(s) at rest (the design model, without the Coulomb term), a list of dicts.
 
     Each pole is named by the states it lives in (:func:`ehlib.rig.modes.named_poles`, participation
-    factors): ``mode`` (what it is, in words), ``frequency_hz`` (|lambda| / 2 pi), ``damping``
-    (-Re lambda / |lambda|) and ``pole`` (complex, 1/s); one entry per real pole or complex pair,
+    factors): ``mode`` (what it is, in words), ``frequency_hz`` (``|lambda| / 2 pi``), ``damping``
+    (``-Re lambda / |lambda|``) and ``pole`` (complex, 1/s); one entry per real pole or complex pair,
     slowest first.
     """
     table = named_poles(inner_loop.linearize(dict(params, coulomb_friction=0.0)))
@@ -86,8 +86,8 @@ def cam_demand(params, peak=CAM_PEAK):
 
     From the profile's velocity v and acceleration a (:func:`ehlib.rig.cam.derivatives`): the load
     pressure p_L = (M a + b v + F_c tanh(v / v_c)) / A, the flow A v, and the spool opening the
-    orifice law needs for that flow, x_s = (A |v| / Q_r) sqrt(dp_r / (p_s - p_L sign v)) (both
-    lands, meter-in and meter-out, carry the same drop). ``nose_load`` is |p_L| / p_s at the nose
+    orifice law needs for that flow, ``x_s = (A |v| / Q_r) sqrt(dp_r / (p_s - p_L sign v))`` (both
+    lands, meter-in and meter-out, carry the same drop). ``nose_load`` is ``|p_L| / p_s`` at the nose
     (v = 0, the largest deceleration), the number the sizing rule of 2/3 applies to.
     """
     r = cam.reference(peak)
@@ -136,7 +136,7 @@ def linear_facts(name, seed=0):
     sets in the linearisation (``position_pole``, 1/s) and the stability limit 2 zeta_h w_h
     (``velocity_limit``, 1/s, Merritt sec. 7.2); the inner loop's margins and speed
     (:func:`ehlib.rig.inner_loop.loop_margins`, keys prefixed ``inner_``); ``po_harmonics`` and
-    ``po_phase_deg``, |P_o| and its phase at the cam harmonics 1..10 (10..100 Hz); the quasi-static
+    ``po_phase_deg``, ``|P_o|`` and its phase at the cam harmonics 1..10 (10..100 Hz); the quasi-static
     demand of the 11.4 mm cam (:func:`cam_demand`, prefixed ``cam_``); and, from a run of the
     physics with the 11.4 mm cam itself as ``in_xam`` (the inner loop alone, without repetitive
     control: the piston lags the cam by some milliseconds), the load pressure at the piston's peak

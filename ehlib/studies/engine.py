@@ -134,7 +134,7 @@ def _require_reachable(address):
 
 
 #: The files under ``data/`` that ehlib reads as inputs (``cam.CAM_FILE``,
-#: ``inner_loop.CONTROLLER_FILE``, ``paper.REPORTED_FILE``, ``params.PARAMETER_FILE``,
+#: ``inner_controllers.CONTROLLER_FILE``, ``paper.REPORTED_FILE``, ``params.PARAMETER_FILE``,
 #: ``params.VARIANT_FILE``; named here so that the fingerprint need not import those modules).
 INPUT_FILES = ("cam_profile.csv", "inner_controllers.json", "paper_reported.csv",
                "rig_parameters.csv", "rig_variants.csv")

@@ -23,7 +23,7 @@ def baseline_facts(name, seed=0):
     ``nonrepeatable_rms_um``) from :func:`ehlib.experiments.baseline.run_baseline` (``seed``);
     ``growth``: the 11.4 mm max error over the 9.6 mm one (the paper's is 2.3). Then a run of the
     physics with the 11.4 mm case's steady-state input ``in_nom``, the piston now tracking the
-    cam: at the piston's peak, ``tracked_nose_load`` (|p_A - p_B| / p_s), and over the revolution
+    cam: at the piston's peak, ``tracked_nose_load`` (``|p_A - p_B| / p_s``), and over the revolution
     ``tracked_peak_load``, ``tracked_peak_chamber_pressure`` (relative to supply: above 1 when the
     decelerating mass pressurises the meter-out chamber), ``tracked_spool_peak`` (relative to the
     stop), ``tracked_spool_on_stop`` (fraction of the samples that start with the spool within

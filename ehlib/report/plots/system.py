@@ -174,7 +174,7 @@ def iteration_illustration(ax=None):
 
 
 def learning_gain_plot(B, N=200, harmonics=30, ax=None, label=None):
-    """Learning gain |B(e^jw)|^2 / b of eq. (15) and Q's gain at the cam harmonics."""
+    """Learning gain ``|B(e^jw)|^2 / b`` of eq. (15) and Q's gain at the cam harmonics."""
     if ax is None:
         _, ax = figure(height=3.2)
     k = np.arange(harmonics + 1)
