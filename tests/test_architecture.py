@@ -37,9 +37,9 @@ ALLOWED = {
         "scipy.optimize (0.4 s to import) only for a learning law with input bounds",
     ("ehlib.report.tables", "glue_numbers", "myst_nb"):
         "optional: myst-nb's glue exists only in the book's environment",
-    ("ehlib.report.plots.style", "_show_figures_with_their_smallest_text", "IPython"):
+    ("ehlib.report.plots.appearance", "_show_figures_with_their_smallest_text", "IPython"):
         "optional: IPython only in a notebook's kernel",
-    ("ehlib.report.plots.style", "_show_figures_with_their_smallest_text",
+    ("ehlib.report.plots.appearance", "_show_figures_with_their_smallest_text",
      "matplotlib_inline.backend_inline"):
         "optional: the inline backend only in a notebook's kernel",
     ("ehlib.rig.simulator", "inner_controller", ".inner_loop"):

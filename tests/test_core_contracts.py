@@ -47,7 +47,8 @@ def test_the_documented_defaults_of_the_learning_laws():
     assert defaults(learning.OnlineLearning) == {"forget": 0.9, "basis": None}
     assert defaults(learning.certificate) == {"noise_rms": 0.0}
     assert defaults(ident.held_uniform)["hold"] == 7
-    assert defaults(ident.estimate_delay) == {"max_delay": 10, "n_taps": 60, "significance": 4.0}
+    assert defaults(ident.estimate_delay) == {"max_delay": 10, "n_taps": 60, "significance": 4.0,
+                                              "floor": 1e-6}
     assert defaults(learning.run_learning)["hold"] == 3
     assert defaults(repetitive.feedforward) == {"max_cycles": 400, "tol": 1e-3,
                                                 "controller": None}

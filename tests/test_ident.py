@@ -148,3 +148,36 @@ def test_estimate_delay_finds_the_first_significant_lag():
     u = rng.standard_normal(4000)
     y = simulate_arx(A_TRUE, B_TRUE, 3, u, noise=0.01 * rng.standard_normal(4000))
     assert ident.estimate_delay(u, y) == 3
+
+
+def test_the_delay_of_noise_free_data_is_the_true_one_whatever_the_rounding():
+    """On data without noise the FIR coefficients before the delay are rounding, and so are their
+    standard errors: the floor relative to the largest coefficient decides, not the rounding."""
+    rng = np.random.default_rng(3)
+    u = rng.standard_normal(600)
+    for delay in (1, 2, 3, 5):
+        for A, B in (([1.0, -0.5], [0.5]), ([1.0, -1.2, 0.5], [0.3, 0.2]),
+                     ([1.0, -0.9], [1e-3, 0.5])):
+            y = ident.ARXModel(A=np.array(A), B=np.array(B), delay=delay).simulate(u)
+            assert ident.estimate_delay(u, y) == delay, (delay, A, B)
+            noisy = y + 1e-3 * np.std(y) * rng.standard_normal(y.size)
+            assert ident.estimate_delay(u, noisy) == delay, (delay, A, B)
+
+
+@pytest.mark.parametrize("core", ["SandyBridge", "Prescott", "Haswell"])
+def test_the_docstring_example_of_the_delay_holds_on_other_blas_kernels(core):
+    """The example that gave 2 instead of 3 under OPENBLAS_CORETYPE=SandyBridge."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import numpy as np; from ehlib.core import ident; "
+            "u = np.random.default_rng(0).standard_normal(400); "
+            "y = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=3).simulate(u); "
+            "print(ident.estimate_delay(u, y))")
+    env = dict(os.environ, OPENBLAS_CORETYPE=core, OPENBLAS_NUM_THREADS="1")
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          timeout=120)
+    if done.returncode == -4:                        # an illegal instruction: not this CPU's kernels
+        pytest.skip(f"this CPU cannot run the {core} kernels")
+    assert done.stdout.strip() == "3", done.stderr[-500:]

@@ -87,11 +87,16 @@ def held_uniform(n, amplitude, hold=7, seed=None):
     return np.repeat(levels, hold)[:n]
 
 
-def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0):
+def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0, floor=1e-6):
     """Delay d of eq. (3) from data: the first lag whose FIR estimate is significant.
 
     Fits a finite impulse response of ``n_taps`` taps by least squares and returns the first lag
-    whose coefficient exceeds ``significance`` standard errors (at most ``max_delay``).
+    whose coefficient exceeds ``significance`` standard errors and ``floor`` times the largest
+    coefficient's magnitude (at most ``max_delay``). The floor decides on data without noise:
+    there the standard errors are of rounding size, and so are the coefficients before the
+    delay, so that the test in standard errors alone would be decided by rounding (a BLAS
+    kernel set of another CPU gave another delay); a tap below a millionth of the largest is
+    rounding on any machine, and a real response's first tap lies far above it.
 
     Parameters
     ----------
@@ -103,6 +108,8 @@ def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0):
         Length of the FIR estimate (default 60).
     significance : float, optional
         Threshold in standard errors of the FIR coefficient (default 4).
+    floor : float, optional
+        Threshold relative to the largest coefficient's magnitude, in [0, 1) (default 1e-6).
 
     Returns
     -------
@@ -125,6 +132,8 @@ def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0):
     3
     """
     u, y = _check_pair(u, y)
+    if not (isinstance(floor, (int, float, np.floating)) and 0 <= floor < 1):
+        raise ValueError(f"floor: must be a number in [0, 1), got {floor!r}")
     if y.size < 4 * n_taps:
         raise ValueError(f"u, y: {y.size} samples are too few for a {n_taps}-tap estimate")
     phi = np.column_stack([np.concatenate([np.zeros(i), u[:u.size - i]]) for i in range(n_taps)])
@@ -133,8 +142,9 @@ def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0):
     resid = target - phi @ h
     sigma2 = resid @ resid / (target.size - n_taps)
     se = np.sqrt(sigma2 * np.diag(np.linalg.inv(phi.T @ phi)))
+    smallest = floor * float(np.max(np.abs(h)))
     for lag in range(min(max_delay, n_taps - 1) + 1):
-        if abs(h[lag]) > significance * se[lag]:
+        if abs(h[lag]) > significance * se[lag] and abs(h[lag]) > smallest:
             return lag
     raise ValueError(f"u, y: no significant response within {max_delay} samples")
 

@@ -9,10 +9,10 @@ import importlib
 
 #: The figure functions and constants by the module of their topic.
 TOPICS = {
-    "style": ("UM", "MM", "MIN_FONT_PT", "PNG_WIDTH_IN", "FIGURE_WIDTH_IN", "DPI",
-              "SMALLEST_TEXT_KEY", "style", "drawn_text_sizes", "png_bytes", "png_facts",
-              "figure", "wrap", "legend_above", "legend_right", "legend_below", "legend_top",
-              "set_title",),
+    "appearance": ("UM", "MM", "MIN_FONT_PT", "PNG_WIDTH_IN", "FIGURE_WIDTH_IN", "DPI",
+                   "SMALLEST_TEXT_KEY", "style", "drawn_text_sizes", "png_bytes", "png_facts",
+                   "figure", "wrap", "legend_above", "legend_right", "legend_below", "legend_top",
+                   "set_title",),
     "legibility": ("legibility_problems",),
     "system": ("block_diagram", "control_ss", "bode", "nominal_response", "iteration_illustration",
                "learning_gain_plot", "chamber_pressures",),

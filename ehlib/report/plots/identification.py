@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import UM, figure, legend_above, legend_below
+from .appearance import UM, figure, legend_above, legend_below
 
 
 def prediction_errors(stats, labels=("periodic", "time-invariant"), styles=("-", ":"), axes=None):

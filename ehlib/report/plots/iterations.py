@@ -7,7 +7,7 @@ from matplotlib.lines import Line2D
 
 from ...experiments.methods import Learning, Repetitive
 from .identification import prediction_errors
-from .style import UM, figure, legend_above, legend_right, legend_top, set_title, wrap
+from .appearance import UM, figure, legend_above, legend_right, legend_top, set_title, wrap
 
 
 def iteration_result(run, axes=None, title=None):

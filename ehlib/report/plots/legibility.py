@@ -9,7 +9,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 from matplotlib.transforms import Bbox
 
-from .style import MIN_FONT_PT, PNG_WIDTH_IN, drawn_text_sizes
+from .appearance import MIN_FONT_PT, PNG_WIDTH_IN, drawn_text_sizes
 
 
 def legibility_problems(fig):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import UM, figure, legend_above, legend_right
+from .appearance import UM, figure, legend_above, legend_right
 
 
 def coefficients_against_truth(true, fitted, se=None, axes=None):

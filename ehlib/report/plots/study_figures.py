@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ...studies.kinds import SPECTRUM_BANDS_HZ
-from .style import MIN_FONT_PT, MM, UM, figure, legend_above
+from .appearance import MIN_FONT_PT, MM, UM, figure, legend_above
 
 
 def order_map(summary, axes=None, value="rms_ratio"):

@@ -9,7 +9,7 @@ from matplotlib.patches import Circle, FancyBboxPatch, Rectangle
 
 from ...core.repetitive import learning_gain
 from ...rig.inner_loop import frequency_response
-from .style import FIGURE_WIDTH_IN, MIN_FONT_PT, MM, UM, figure, legend_above
+from .appearance import FIGURE_WIDTH_IN, MIN_FONT_PT, MM, UM, figure, legend_above
 
 
 def _box(ax, xy, w, h, text, fc="#eef3fb"):
