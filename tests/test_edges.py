@@ -25,7 +25,8 @@ def defaults(function):
 def test_the_documented_defaults():
     """The defaults the docstrings and the paper state (Section 6: levels held seven samples)."""
     assert defaults(ident.held_uniform)["hold"] == 7
-    assert defaults(ident.estimate_delay) == {"max_delay": 10, "n_taps": 60, "significance": 4.0}
+    assert defaults(ident.estimate_delay) == {"max_delay": 10, "n_taps": 60, "significance": 4.0,
+                                              "floor": 1e-6}
     assert defaults(learning.NormOptimalILC) == {"mu": 1e-2, "step": 0.5, "rho": 0.0,
                                                  "bounds": None, "basis": None}
     assert defaults(learning.run_learning)["hold"] == 3
