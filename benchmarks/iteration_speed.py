@@ -21,7 +21,7 @@ from ehlib.experiments import baseline, designs, procedure  # noqa: E402
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--designs", nargs="+", default=["learning", "paper", "paper-selected"],
+    parser.add_argument("--designs", nargs="+", default=["learning", "paper-output", "modified-structure"],
                         choices=list(designs.DESIGNS))
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()

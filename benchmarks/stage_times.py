@@ -45,7 +45,7 @@ def main():
                  lambda: baseline.run_baseline(seed=0, amplitudes_mm=(11.4,)))
     case = base.cases[0]
     nominal = iteration.NominalInForce("nominal", case.in_nom, case.evaluation)
-    for name in ("learning", "paper"):
+    for name in ("learning", "paper-output"):
         timed(f"one iteration, design {name!r}",
               lambda: iteration.run_iteration(1, nominal, case.reference, base.model.delay,
                                               design=name, seed=1))

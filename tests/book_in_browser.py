@@ -146,24 +146,27 @@ def test_navigation_reaches_every_chapter(site, browser):
 
 
 def test_the_api_reference_documents_every_core_module(site, browser):
-    """The reference pages exist, are reached from the sidebar, and show the equations'
-    functions with their docstrings (a signature and its Parameters)."""
+    """The reference pages, one a layer, exist, are reached from the sidebar, and show the
+    equations' functions with their docstrings (a signature and its Parameters)."""
     page, _, _ = visit(browser, f"{site}/book/api/index.html")
     try:
         links = page.evaluate("Array.from(document.querySelectorAll('nav a')).map(a => a.href)")
     finally:
         page.close()
-    for module, name in (("ident", "fit_periodic_arx"), ("repetitive", "RepetitiveController"),
-                         ("lifted", "lifted_stability"), ("learning", "NormOptimalILC"),
-                         ("logs", "read_log"), ("model_io", "load_model")):
-        assert any(link.endswith(f"book/api/{module}.html") for link in links), module
-        page, _, _ = visit(browser, f"{site}/book/api/{module}.html")
+    for layer, module, name in (("core", "ident", "fit_periodic_arx"),
+                                ("core", "repetitive", "RepetitiveController"),
+                                ("core", "lifted", "lifted_stability"),
+                                ("core", "learning", "NormOptimalILC"),
+                                ("files", "logs", "read_log"),
+                                ("files", "model_files", "load_model")):
+        assert any(link.endswith(f"book/api/{layer}.html") for link in links), layer
+        page, _, _ = visit(browser, f"{site}/book/api/{layer}.html")
         try:
             ids = page.evaluate("Array.from(document.querySelectorAll('dt[id]')).map(d => d.id)")
             text = page.inner_text("main")
         finally:
             page.close()
-        assert f"ehlib.{module}.{name}" in ids, (module, ids[:10])
+        assert f"ehlib.{layer}.{module}.{name}" in ids, (module, ids[:10])
         assert "Parameters" in text or "Returns" in text, module
 
 

@@ -57,6 +57,7 @@ ALLOWED = {
     ("ehlib.cli.book", "_reproduce", "..experiments.procedure"):
         "the CLI loads the command's module",
     ("ehlib.cli.book", "_reproduce", "..report"): "the CLI loads the command's module",
+    ("ehlib.cli.book", "_linearise", "..experiments.exact"): "the CLI loads the command's module",
     ("ehlib.cli.study", "_study", "..studies.runs"): "the CLI loads the command's module",
     ("ehlib.cli.study", "regenerate", "..studies.runs"): "the CLI loads the command's module",
 }

@@ -226,7 +226,7 @@ def test_command_line_reproduce_is_deterministic(tmp_path, headline):
 def test_command_line_paper_design_runs_end_to_end(tmp_path):
     from ehlib.cli import main       # in this process (the deterministic test runs a child)
 
-    assert main(["reproduce", "--out", str(tmp_path), "--seed", "7", "--design", "paper"]) == 0
+    assert main(["reproduce", "--out", str(tmp_path), "--seed", "7", "--design", "paper-output"]) == 0
     table = pd.read_csv(tmp_path / "table1.csv")
     assert list(table["stage"]) == ["nominal", "iteration 1", "iteration 2"]
     assert np.isfinite(table["spectral_radius"].iloc[1:]).all()

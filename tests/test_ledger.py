@@ -176,9 +176,9 @@ def test_every_as_built_row_rests_on_twenty_seeds_or_more_and_every_claim_has_a_
     assert (table.seeds >= 20).all(), table[table.seeds < 20]
     assert set(table.claim) == set(ledger.CLAIMS)
     for claim in ("iteration-1-improves", "iteration-2-improves"):
-        assert {"paper", "paper-selected", "learning"} <= set(table[table.claim == claim].design)
+        assert {"paper-output", "paper-input", "modified-structure", "learning"} <= set(table[table.claim == claim].design)
     sched = table[table.claim.str.startswith("scheduling")]
-    assert {"paper-selected", "learning"} <= set(sched.design)      # both control laws
+    assert {"modified-structure", "learning"} <= set(sched.design)      # both control laws
 
 
 def test_a_hand_edited_ledger_is_refused(tmp_path):

@@ -1,4 +1,4 @@
-"""The structure of the paper's design chosen from data (ehlib.experiments.structure_by_control, design paper-selected)."""
+"""The structure of the paper's design chosen from data (ehlib.experiments.structure_by_control, design modified-structure)."""
 import dataclasses
 
 import numpy as np
@@ -64,7 +64,7 @@ def test_select_structure_refuses_bad_candidates_and_a_choice_of_nothing():
 
 
 def test_the_design_with_candidates_is_checked():
-    d = designs.design("paper-selected")
+    d = designs.design("modified-structure")
     assert d.candidates == designs.CANDIDATES and d.method.name == "repetitive"
     assert {c[2] for c in d.candidates} == {"output", "input"}        # both conventions
     assert min(c[0] for c in d.candidates) == 2 and max(c[0] for c in d.candidates) == 18
@@ -97,7 +97,7 @@ def test_pooled_fit_equals_the_least_squares_of_the_pooled_equations():
 def test_an_iteration_of_paper_selected_records_its_choice():
     from ehlib.experiments import procedure
 
-    rep = procedure.reproduce(seed=0, iterations=1, design="paper-selected")
+    rep = procedure.reproduce(seed=0, iterations=1, design="modified-structure")
     it = rep.iterations[0]
     t = rep.table1().set_index("stage")
     assert it.selection is not None and it.structure == it.selection.chosen
@@ -107,7 +107,7 @@ def test_an_iteration_of_paper_selected_records_its_choice():
     row = t.loc["iteration 1"]
     assert (row.order, row.window, row.scheduling) == it.structure
     assert row.criterion_um == pytest.approx(it.selection.table.criterion_um.min())
-    fixed = procedure.reproduce(seed=0, iterations=0, design="paper").table1()
+    fixed = procedure.reproduce(seed=0, iterations=0, design="paper-output").table1()
     assert np.isnan(fixed.criterion_um).all()
 
 
@@ -236,7 +236,7 @@ def test_the_command_line_writes_the_choice_of_every_iteration(tmp_path):
     import pandas as pd
     from ehlib.cli import main
 
-    assert main(["reproduce", "--out", str(tmp_path), "--design", "paper-selected",
+    assert main(["reproduce", "--out", str(tmp_path), "--design", "modified-structure",
                  "--iterations", "1", "--seed", "3"]) == 0
     table = pd.read_csv(tmp_path / "table1.csv")
     chosen = pd.read_csv(tmp_path / "selection.csv")

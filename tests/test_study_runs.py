@@ -60,12 +60,15 @@ def test_the_default_jobs_are_the_committed_files_in_their_order():
     assert jobs("seeds") == kinds.seed_jobs()
     assert jobs("seeds")[:2] == [(kinds.STUDY_DESIGNS[0], 0), (kinds.STUDY_DESIGNS[0], 1)]
     assert jobs("order-map") == [(c, s) for c in kinds.map_cells() for s in kinds.MAP_SEEDS]
-    assert len(jobs("baseline")) == 4 * len(kinds.SEEDS)
+    assert len(jobs("baseline")) == 5 * len(kinds.SEEDS)
     band = jobs("band")
     assert band[:2] == [("choice", 9, 0), ("choice", 9, 1)]
     assert band[-1] == ("fresh", design("learning").band, 1009) and len(band) == 6 * 10 + 10
-    assert jobs("variants")[0] == ("as-built", "paper", 0) and len(jobs("variants")) == 4 * 3 * 20
-    assert jobs("fp-spread")[0] == ("own", "paper", (0, 1, 2, 3, 4))
+    assert jobs("variants")[0] == ("as-built", "paper-output", 0)
+    assert len(jobs("variants")) == 5 * 4 * 20
+    assert jobs("diagnosis")[0] == ("exact", "output", "as-built", 0)
+    assert len(jobs("diagnosis")) == 4 * 2 * 2 * 20
+    assert jobs("fp-spread")[0] == ("own", "paper-output", (0, 1, 2, 3, 4))
     assert jobs("seeds", {"--designs": "learning", "--seeds": "0-5"}) == [
         ("learning", s) for s in range(6)]
 
@@ -74,7 +77,8 @@ def test_every_kind_labels_its_jobs_with_the_committed_files_key_columns():
     committed = {"seeds": "design,seed", "baseline": "variant,seed",
                  "variants": "variant,design,seed",
                  "order-map": "order,revolutions,excitation_um,scheduling,noise,seed",
-                 "band": "set,band,seed", "fp-spread": "core_type,design,seeds"}
+                 "band": "set,band,seed", "fp-spread": "core_type,design,seeds",
+                 "diagnosis": "rung,scheduling,rig,seed"}
     for name, kind in KINDS.items():
         job = kind.jobs(resolve(name, {}))[0]
         assert ",".join(kind.labels(job)) == committed[name]
@@ -124,7 +128,7 @@ def test_a_run_folder_holds_one_study(tmp_path):
     assert (out / "study.json").exists() and (out / "jobs").is_dir()
     assert claim(out, _manifest()) is True                         # the same study: resumed
     with pytest.raises(Refused, match="holds another study, `study baseline --rigs "
-                                      "as-built,sized,fast-inner,saturating --seeds 0-1`"):
+                                      "as-built,sized,fast-inner,saturating,paper-matched --seeds 0-1`"):
         claim(out, _manifest(given={"--seeds": "0-2"}))
     with pytest.raises(Refused, match="holds another study"):
         claim(out, _manifest("seeds", {"--seeds": "0-1"}))
@@ -217,7 +221,7 @@ def test_one_blas_thread_holds_openblas_at_one_thread_and_gives_the_others_back(
 @pytest.mark.parametrize("script, kinds", [
     ("seed_study.py", ["baseline", "seeds"]), ("variant_study.py", ["variants"]),
     ("order_map.py", ["order-map"]), ("band_study.py", ["band"]),
-    ("fp_spread.py", ["fp-spread"])])
+    ("fp_spread.py", ["fp-spread"]), ("paper_diagnosis.py", ["diagnosis"])])
 def test_the_scripts_are_the_study_command_writing_the_committed_files(script, kinds):
     text = (pathlib.Path(__file__).resolve().parents[1] / "scripts" / script).read_text()
     doc = text.split('"""')[1]

@@ -16,7 +16,7 @@ from ehlib.experiments.baseline import run_baseline
 from ehlib.experiments.procedure import reproduce
 
 NAMES = list(rig_variants())
-KNOWN = "known: as-built, sized, fast-inner, saturating"
+KNOWN = "known: as-built, sized, fast-inner, saturating, paper-matched"
 
 
 def test_the_variants_are_documented():

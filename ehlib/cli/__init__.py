@@ -14,6 +14,8 @@ __all__ = ["main", "run", "COMMANDS", "book", "machine", "study", "commands", "a
 COMMANDS = {
     "baseline": ("book", "the time-invariant baseline of Section 3"),
     "reproduce": ("book", "baseline and successive iterations (Table 1, Fig. 4-9)"),
+    "linearise": ("book", "the rig's exact linear periodic model about a nominal input, as a "
+                          "model file (what only a simulator has)"),
     "designs": ("book", "list the designs and their settings"),
     "rigs": ("book", "list the rig variants and their parameter overrides"),
     "nominal": ("machine", "the nominal input and output of a raw log (its periodic mean, with "

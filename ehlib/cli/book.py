@@ -24,9 +24,13 @@ import argparse
 import pathlib
 import time
 
+from ..core.nominal import Nominal
 from ..experiments.designs import DEFAULT, DESIGNS
+from ..files.model_files import save_model
+from ..files.nominal_files import read_nominal
 from ..rig.params import DEFAULT_VARIANT, rig_variants, variant_table
 from . import COMMANDS
+from .arguments import integer_or_auto, reported
 
 
 def parser(name):
@@ -40,6 +44,16 @@ def parser(name):
                        help="seed of the rig's noise and excitation")
         p.add_argument("--rig", default=DEFAULT_VARIANT, choices=list(rig_variants()),
                        help="the rig variant (default: %(default)s); see `rigs`")
+    if name == "linearise":
+        p.add_argument("--rig", default=DEFAULT_VARIANT, choices=list(rig_variants()),
+                       help="the rig variant (default: %(default)s); see `rigs`")
+        p.add_argument("--nominal", required=True,
+                       help="a nominal file (point,input[,output,...]): its input, one period, m")
+        p.add_argument("--order", type=int, default=18, help="order n of A (default 18)")
+        p.add_argument("--nb", type=int, default=None, help="order m of B (default: --order)")
+        p.add_argument("--delay", type=integer_or_auto, default="auto",
+                       help="the delay d, or auto: the linearisation's own (default)")
+        p.add_argument("--out", required=True, help="the model file to write (JSON)")
     if name == "reproduce":
         p.add_argument("--iterations", type=int, default=2, help="number of iterations K")
         p.add_argument("--design", default=DEFAULT, choices=list(DESIGNS),
@@ -53,6 +67,8 @@ def parser(name):
 def run(name, argv):
     """Parse ``argv`` for the command ``name`` and run it; returns the exit status."""
     args = parser(name).parse_args(argv)
+    if name == "linearise":
+        return reported(_linearise, args)
     return {"baseline": _baseline, "reproduce": _reproduce, "designs": _designs,
             "rigs": _rigs}[name](args)
 
@@ -110,6 +126,28 @@ def _reproduce(args):
     print(shown.round(1).to_string(index=False))
     print(f"wrote {out / 'table1.csv'}, {out / 'inputs.csv'} and {len(figures)} figures in "
           f"{time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _linearise(args):
+    from ..experiments.exact import exact_model         # the rig, loaded to linearise it
+
+    nominal = read_nominal(args.nominal)
+    delay = None if args.delay == "auto" else args.delay
+    model, loop = exact_model(nominal.input, variant=args.rig, na=args.order, nb=args.nb,
+                              delay=delay)
+    orbit = Nominal(input=loop.in_nom, output=loop.x_nom, input_se=0 * loop.in_nom,
+                    output_se=0 * loop.x_nom, periods=1)
+    path = save_model(model, args.out, fitted_on={
+        "linearisation": f"the exact linearisation of the rig {args.rig} (what only a simulator "
+                         f"has)", "nominal": str(args.nominal), "kinks": loop.kinks,
+        "periodicity_m": loop.periodicity, "monodromy_radius": loop.monodromy_radius()},
+        nominal=orbit)
+    print(f"linearise: the rig {args.rig} about {args.nominal} ({model.period} points): 18 states "
+          f"(8 physical, 10 of the inner controller); the orbit's monodromy radius "
+          f"{loop.monodromy_radius():.3g}, {loop.kinks} points at a kink")
+    print(f"periodic ARX form na {model.na}, nb {model.nb}, delay {model.delay} (largest condition "
+          f"number of its fit {model.condition_numbers.max():.3g}): wrote {path}")
     return 0
 
 

@@ -878,3 +878,194 @@ def random_periodic_arx(period, na, nb, delay=1, variation=0.5, seed=None):
     phase = rng.uniform(0, 2 * np.pi, nb + 1)
     B = b0 * (1 + variation * np.cos(2 * np.pi * j[:, None] / period + phase))
     return PeriodicARXModel(A=A, B=B, delay=delay)
+
+
+@jit
+def _state_space_run(A, B, C, u, y):
+    n = A.shape[1]
+    period = A.shape[0]
+    z = np.zeros(n)
+    z_next = np.zeros(n)
+    for k in range(u.shape[0]):
+        j = k % period
+        acc = 0.0
+        for i in range(n):
+            acc += C[i] * z[i]
+        y[k] = acc
+        for i in range(n):
+            s = B[j, i] * u[k]
+            for m in range(n):
+                s += A[j, i, m] * z[m]
+            z_next[i] = s
+        for i in range(n):
+            z[i] = z_next[i]
+
+
+def simulate_state_space(A, B, C, u):
+    r"""The output of the periodic state-space system :math:`z(k+1) = A_j z(k) + B_j u(k)`,
+    :math:`y(k) = C z(k)` (j = k mod N) for the input ``u`` from zero initial states.
+
+    Parameters
+    ----------
+    A : array_like, shape (N, n, n)
+        The state matrix of each point of the period.
+    B : array_like, shape (N, n)
+        The input vector of each point.
+    C : array_like, shape (n,)
+        The output row, the same at every point.
+    u : array_like, shape (samples,)
+        The input, finite, from point 0.
+
+    Returns
+    -------
+    numpy.ndarray, shape (samples,)
+        The output.
+
+    Raises
+    ------
+    ValueError
+        Shapes that do not agree, or values that are not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.core import ident
+    >>> A = np.full((3, 1, 1), 0.5); B = np.ones((3, 1)); C = np.ones(1)
+    >>> ident.simulate_state_space(A, B, C, np.ones(4))           # y(k) = 0.5 y(k-1) + u(k-1)
+    array([0.  , 1.  , 1.5 , 1.75])
+    """
+    A = np.ascontiguousarray(A, dtype=float)
+    B = np.ascontiguousarray(B, dtype=float)
+    C = np.ascontiguousarray(C, dtype=float)
+    u = np.ascontiguousarray(u, dtype=float)
+    if A.ndim != 3 or A.shape[1] != A.shape[2] or B.shape != A.shape[:2] \
+            or C.shape != (A.shape[1],):
+        raise ValueError(f"A, B, C: expected (N, n, n), (N, n) and (n,), got {A.shape}, "
+                         f"{B.shape}, {C.shape}")
+    if u.ndim != 1 or not all(np.all(np.isfinite(x)) for x in (A, B, C, u)):
+        raise ValueError("A, B, C, u: expected finite values and a 1-D input")
+    y = np.empty(u.size)
+    _state_space_run(A, B, C, u, y)
+    return y
+
+
+def identify_state_space(A, B, C, na, nb, delay, cycles=2000, amplitude=300e-6, noise=1e-9,
+                         hold=7, seed=0):
+    """The periodic ARX model of eq. (13) that a perfect identification finds for a periodic
+    state-space system: least squares on its response to ``cycles`` periods of the held
+    uniform excitation of ``amplitude`` (:func:`held_uniform`), with white output noise of
+    ``noise`` (the same units).
+
+    The noise is there to make the answer unique. A system whose sampled order is below ``na``
+    (fast states that the samples cannot see) has many ARX forms that predict it exactly:
+    without any noise least squares is singular to rounding and picks one at random, which may
+    hold unstable poles that cancel only on the system's own response; any noise at all, here
+    three millionths of the excitation (a nanometre against the paper's 300 µm, far below the
+    rig's 0.6 µm encoder), picks the form with the smallest prediction error, unique and
+    well-conditioned.
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        The system (:func:`simulate_state_space`).
+    na, nb, delay : int
+        The structure of the ARX model (eq. 8).
+    cycles : int, optional
+        Periods of excitation (default 2000).
+    amplitude, noise : float, optional
+        The excitation's amplitude and the output noise's standard deviation (default 300e-6
+        and 1e-9, in the units of the system's input and output).
+    hold : int, optional
+        Samples each excitation level is held (default 7, the paper's).
+    seed : int, optional
+        Seed of the excitation and the noise.
+
+    Returns
+    -------
+    PeriodicARXModel
+        With its fit's condition numbers.
+
+    Raises
+    ------
+    ValueError
+        From :func:`simulate_state_space` or :func:`fit_periodic_arx`, or an amplitude or noise
+        that is not a finite number >= 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.core import ident
+    >>> A = np.full((4, 1, 1), 0.5); B = np.ones((4, 1)); C = np.ones(1)
+    >>> m = ident.identify_state_space(A, B, C, na=1, nb=0, delay=1, cycles=20)
+    >>> np.round(m.A[0], 4), np.round(m.B[0], 4)
+    (array([ 1. , -0.5]), array([1.]))
+    """
+    for name, value in (("amplitude", amplitude), ("noise", noise)):
+        if isinstance(value, bool) or not np.isfinite(value) or value < 0:
+            raise ValueError(f"{name}: must be a finite number >= 0, got {value!r}")
+    A = np.asarray(A, dtype=float)
+    N = A.shape[0] if A.ndim == 3 else 0
+    rng = np.random.default_rng(seed)
+    u = held_uniform(integer_cycles(cycles) * max(N, 1), amplitude, hold=hold, seed=rng)
+    y = simulate_state_space(A, B, C, u) + noise * rng.standard_normal(u.size)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PoorExcitationWarning)
+        return fit_periodic_arx(u, y, N, na, nb, delay)
+
+
+def markov_delay(A, B, C, relative=1e-9):
+    """The delay d of a periodic state-space system: the fewest samples from an input to the
+    first output it moves, at any point of the period, by more than ``relative`` times the
+    largest of the first ``n + 1`` Markov parameters (n the states).
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        The system (:func:`simulate_state_space`).
+    relative : float, optional
+        The threshold relative to the largest Markov parameter (default 1e-9).
+
+    Returns
+    -------
+    int
+        The delay, >= 1 (the output does not see the input of its own sample).
+
+    Raises
+    ------
+    ValueError
+        Shapes that do not agree, or a system whose input moves no output within n + 1 samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.core import ident
+    >>> A = np.zeros((2, 2, 2)); A[:, 1, 0] = 1.0        # two samples from the input to the output
+    >>> B = np.zeros((2, 2)); B[:, 0] = 1.0; C = np.array([0.0, 1.0])
+    >>> ident.markov_delay(A, B, C)
+    2
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    C = np.asarray(C, dtype=float)
+    if A.ndim != 3 or B.shape != A.shape[:2] or C.shape != (A.shape[1],):
+        raise ValueError(f"A, B, C: expected (N, n, n), (N, n) and (n,), got {A.shape}, "
+                         f"{B.shape}, {C.shape}")
+    N, n = A.shape[0], A.shape[1]
+    markov = np.zeros((n + 1, N))                    # markov[d - 1, j]: u(j) -> y(j + d)
+    for j in range(N):
+        z = B[j].copy()
+        for d in range(1, n + 2):
+            markov[d - 1, j] = C @ z
+            z = A[(j + d) % N] @ z
+    top = np.max(np.abs(markov))
+    moved = np.flatnonzero(np.max(np.abs(markov), axis=1) > relative * top) if top else []
+    if not len(moved):
+        raise ValueError("A, B, C: the input moves no output within n + 1 samples")
+    return int(moved[0]) + 1
+
+
+def integer_cycles(cycles):
+    """``cycles`` as an int, checked to be at least 2 (a ``ValueError`` naming it)."""
+    if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 2:
+        raise ValueError(f"cycles: must be an integer >= 2, got {cycles!r}")
+    return int(cycles)

@@ -13,11 +13,14 @@ new input (Sections 5-7), by one of two methods, each a strategy object of
   learning direction, through its lifted one-period operator; the input is learnt from the error
   the rig measures, trial by trial, with the norm-optimal update.
 
-``paper-selected`` is the paper's method with the one choice the paper leaves open made from data
-in every iteration: the structure of the models (order 2-18, window 0 or 3, output or input
-scheduling of eq. 15) chosen by what each candidate's controller and feedforward do on the models
-identified from the independent validation run (:mod:`ehlib.experiments.structure_by_control`, where the rule and the
-measurements behind it are). On seeds 0-9 (seeds 0-7 are the book's seed study) its median error
+``paper-output`` and ``paper-input`` are the paper's design as written (order 18, every point
+fitted on its own, the paper's excitation and revolutions, the scalings of Figure 9), one for
+each reading of its scheduling (the paper does not say which point's coefficients act on which
+sample). ``modified-structure`` is the paper's method modified (:data:`MODIFIED` lists what it
+changes): the structure of the models (order 2-18, window 0 or 3, output or input scheduling of
+eq. 15) chosen by what each candidate's controller and feedforward do on the models identified
+from the independent validation run (:mod:`ehlib.experiments.structure_by_control`, where the
+rule and the measurements behind it are). On seeds 0-9 (seeds 0-7 are the book's seed study) its median error
 after two iterations was 0.53 of the nominal RMS and 0.57 of the maximum, iteration 1 accepted on
 9 of 10; on fresh seeds 1000-1009, never used for a choice, 0.52 and 0.57, iteration 1 accepted
 on 10 of 10. Baseline and two iterations take 1.9
@@ -110,6 +113,9 @@ class Design:
     # triples (ehlib.experiments.structure_by_control); empty: the fixed order, window and scheduling above
     candidates: tuple = ()
     excitations: tuple = (300e-6, 100e-6)   # perturbation amplitude of iteration 1, 2 (and later)
+    # where the perturbation experiments run: "rig" (the paper) or "noise-free" (the rig without
+    # its noise, quantisation, ripple and drift: what only a simulator has; ehlib.rig.linearisation)
+    identification: str = "rig"
     m_cycle: int = 100               # identification cycles (paper: 100)
     validation_cycles: int = 40      # cycles of the independent validation run
     nominal_cycles: int = 100        # periods the nominal is measured over (x_nom, the check)
@@ -149,6 +155,9 @@ class Design:
             elif value not in known.values():
                 raise ValueError(f"{name}: expected {_either(known)}, got {value!r}")
         _positive_ints(self, "order", "window", minimum=0)
+        if self.identification not in ("rig", "noise-free"):
+            raise ValueError(f"identification: expected 'rig' or 'noise-free', got "
+                             f"{self.identification!r}")
         if self.scheduling not in ("output", "input"):
             raise ValueError(f"scheduling: expected 'output' or 'input', got {self.scheduling!r}")
         if self.candidates:
@@ -209,21 +218,47 @@ _LOW_ORDER = dict(order=2, window=3)
 LEARNING_BAND = 20
 _LEARNING = dict(online=0.6, band=LEARNING_BAND, **_LOW_ORDER)   # shared by its model ablations
 
-#: The designs by name. ``learning`` is the book's headline, ``paper`` the paper's own.
+#: The paper's design as written (Sections 5-7): order 18 periodic models fitted point by point
+#: (eq. 13, window 0), eq. (15) with its offline feedforward, the scalings 25-100% tried on the
+#: rig, 100 revolutions of excitation at 300 then 100 µm. The paper does not say which point's
+#: coefficients act on which sample (ehlib.core.repetitive, "Scheduling"): both readings are
+#: designs, ``paper-output`` and ``paper-input``.
+_PAPER = dict(order=18, window=0)
+#: What the modified method changes from the paper's design (said wherever it is reported): the
+#: model's order (2-18 instead of 18), its fit (neighbouring points pooled, window 0 or 3,
+#: instead of each point on its own) and the scheduling convention, chosen in every iteration by
+#: a criterion the paper does not have: what each candidate's controller and feedforward do on
+#: models identified from an independent validation run (ehlib.experiments.structure_by_control).
+MODIFIED = ("the model's order chosen among 2-18 (the paper: 18)",
+            "neighbouring points pooled in the fit, window 0 or 3 (the paper: each point on its "
+            "own)", "the scheduling convention of eq. (15) chosen (the paper does not say)",
+            "the choice made in every iteration by the controller's error on models from an "
+            "independent validation run, a criterion the paper does not have")
+
+
+def _paper(scheduling):
+    return (f"the paper's design as written, {scheduling}-scheduled: order 18 periodic models "
+            f"fitted point by point (eq. 13), periodic repetitive control (eq. 15) + offline "
+            f"feedforward, scalings 25-100% tried on the rig")
+
+
+#: The designs by name. ``learning`` is the book's headline (beyond the paper); ``paper-output``
+#: and ``paper-input`` are the paper's design as written under each reading of its scheduling;
+#: ``modified-structure`` is the paper's method modified (:data:`MODIFIED`).
 DESIGNS = {d.name: d for d in (
     Design("learning", "learning from the measured error in cam harmonics 0-20; periodic model "
            "(order 2, window 3) as the learning direction, the result run with an online loop "
            "from the last revolution (beyond the paper; the default)", "learning", **_LEARNING),
-    Design("paper", "the paper: order 18 periodic models (eq. 13), periodic repetitive control "
-           "(eq. 15) + offline feedforward, scalings 25-100% tried on the rig", "repetitive",
-           order=18, window=0),
-    Design("paper-selected", "the paper's method with its model chosen from data: periodic "
-           "models (eq. 13) and repetitive control (eq. 15) + offline feedforward, scalings tried "
-           "on the rig, the order, window and scheduling chosen in every iteration by the "
-           "design's error on models from the independent validation run (ehlib.experiments.structure_by_control)",
-           "repetitive", order=18, window=0, candidates=CANDIDATES),
+    Design("paper-output", _paper("output"), "repetitive", scheduling="output", **_PAPER),
+    Design("paper-input", _paper("input"), "repetitive", scheduling="input", **_PAPER),
+    Design("modified-structure", "the paper's method modified: periodic models (eq. 13) and "
+           "repetitive control (eq. 15) + offline feedforward, scalings tried on the rig, with "
+           "the order, window and scheduling chosen in every iteration by the design's error on "
+           "models from an independent validation run (" + "; ".join(MODIFIED) + ")",
+           "repetitive", candidates=CANDIDATES, **_PAPER),
     Design("low-order-rc", "the paper's repetitive control (eq. 15) from order 2 periodic "
-           "models fitted on a window of +-3 points", "repetitive", **_LOW_ORDER),
+           "models fitted on a window of +-3 points (a modification: the paper fits order 18 "
+           "point by point)", "repetitive", **_LOW_ORDER),
     Design("learning-fixed", "ablation: the learning design with its result held fixed (no "
            "online loop)", "learning", band=LEARNING_BAND, **_LOW_ORDER),
     Design("learning-lti", "ablation: learning with a time-invariant model re-identified about "
@@ -234,18 +269,19 @@ DESIGNS = {d.name: d for d in (
            "about each nominal", "repetitive", model="lti", **_LOW_ORDER),
     Design("rc-averaged", "ablation: repetitive control from the averaged periodic model",
            "repetitive", model="averaged", **_LOW_ORDER),
-    Design("paper-lti", "ablation: the paper's design (order 18) with a time-invariant model "
-           "re-identified about each nominal instead of the periodic one", "repetitive",
-           model="lti", order=18, window=0),
-    Design("paper-averaged", "ablation: the paper's design (order 18) with the periodic model "
-           "averaged over the period (no scheduling)", "repetitive", model="averaged", order=18,
-           window=0),
-    Design("paper-selected-lti", "ablation: the paper's method with its structure chosen from "
-           "data, from time-invariant models re-identified about each nominal", "repetitive",
-           model="lti", order=18, window=0, candidates=CANDIDATES),
-    Design("paper-selected-averaged", "ablation: the paper's method with its structure chosen "
-           "from data, from the periodic models averaged over the period (no scheduling)",
-           "repetitive", model="averaged", order=18, window=0, candidates=CANDIDATES),
+    *(Design(f"paper-{sch}-{model}", f"ablation: the paper's design as written, {sch}-scheduled, "
+             f"with {what}", "repetitive", model=model, scheduling=sch, **_PAPER)
+      for sch in ("output", "input")
+      for model, what in (("lti", "a time-invariant model re-identified about each nominal "
+                                  "instead of the periodic one"),
+                          ("averaged", "the periodic model averaged over the period (no "
+                                       "scheduling)"))),
+    Design("modified-structure-lti", "ablation: the modified method (its structure chosen) from "
+           "time-invariant models re-identified about each nominal", "repetitive",
+           model="lti", candidates=CANDIDATES, **_PAPER),
+    Design("modified-structure-averaged", "ablation: the modified method (its structure chosen) "
+           "from the periodic models averaged over the period (no scheduling)", "repetitive",
+           model="averaged", candidates=CANDIDATES, **_PAPER),
 )}
 
 DEFAULT = "learning"

@@ -17,6 +17,7 @@ import pandas as pd
 
 from ..core import ident, learning, lifted, repetitive
 from ..core.evaluation import (Decision, Evaluation, accept, batch_standard_error, evaluate_input)
+from ..rig.linearisation import deterministic
 from ..rig.simulator import RIG_FAULTS, Rig
 from . import designs
 from .baseline import child_seeds
@@ -311,10 +312,14 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
     d = designs.design(design)
     rig_seed, excitation_seed, validation_seed = child_seeds(seed, 3)
     rig = Rig(seed=rig_seed, params=params)
+    # the identification runs on the rig, or (what only a simulator can do) on the rig without
+    # its noise, quantisation, ripple and drift
+    quiet = rig if d.identification == "rig" else Rig(seed=rig_seed,
+                                                      params=deterministic(params))
     amp = d.excitation(index)
-    data = perturbation_experiment(rig, nominal.in_nom, amp, d.m_cycle, seed=excitation_seed,
+    data = perturbation_experiment(quiet, nominal.in_nom, amp, d.m_cycle, seed=excitation_seed,
                                    nominal_cycles=d.nominal_cycles)
-    validation = perturbation_experiment(rig, nominal.in_nom, amp, d.validation_cycles,
+    validation = perturbation_experiment(quiet, nominal.in_nom, amp, d.validation_cycles,
                                          seed=validation_seed, x_nom=data.x_nom)
     N = data.period
     chosen, no_choice = None, ""
@@ -329,12 +334,17 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
     nb = d.nb if chosen is None else None
     fit = identify_periodic(data, delay, order=order, nb=nb, window=window)
     val_fit = identify_periodic(validation, delay, order=order, nb=nb, window=window)
-    model, val_model = d.model.of(fit, N), d.model.of(val_fit, N)
+    model = d.model.of(fit, N, params)
+    val_model = d.model.validation_of(val_fit, N, params)
     it = Iteration(index=index, design=d, reference=np.asarray(reference, float), nominal=nominal,
                    data=data, validation=validation, identification=fit,
                    validation_identification=val_fit, spectral_radius=float("nan"),
                    validation_spectral_radius=float("nan"), selection=chosen,
                    failure=no_choice)
+    if quiet is not rig:                       # the nominal as the rig with its noise gives it
+        rig.reset()
+        rig.advance(np.tile(data.in_nom, 5))
+        it.check = evaluate_input(rig, data.in_nom, it.reference, cycles=d.nominal_cycles)
     if not no_choice:
         d.method.step(it, rig, model, val_model)
     if it.candidate_input is not None:

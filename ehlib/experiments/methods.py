@@ -10,10 +10,12 @@ A :class:`~ehlib.experiments.designs.Design` holds one of each, by name or as th
   error the rig measures). Each checks the design's settings it reads (:meth:`Repetitive.check`)
   and runs the iteration's design step on the rig (:meth:`Repetitive.step`);
 * models -- :data:`PERIODIC` (the paper's linear periodic model, gain scheduled),
-  :data:`TIME_INVARIANT` (a time-invariant model re-identified on the same perturbation data) and
-  :data:`AVERAGED` (the periodic model averaged over the period). Each gives the model the
-  method uses from an identification (:meth:`PeriodicModel.of`) and fits the model of a
-  candidate structure for a design that chooses its structure (:meth:`PeriodicModel.fitter`).
+  :data:`TIME_INVARIANT` (a time-invariant model re-identified on the same perturbation data),
+  :data:`AVERAGED` (the periodic model averaged over the period) and :data:`EXACT` (the rig's
+  exact linearisation about the nominal, in the identified model's structure: what only a
+  simulator has, :mod:`ehlib.experiments.exact`). Each gives the model the method uses from an
+  identification (:meth:`PeriodicModel.of`) and fits the model of a candidate structure for a
+  design that chooses its structure (:meth:`PeriodicModel.fitter`).
 
 The step of a method fills in an :class:`~ehlib.experiments.iteration.Iteration` (its controller
 or law, radii, runs and its input); a failure on the rig is recorded there, never raised.
@@ -28,6 +30,7 @@ import numpy as np
 from ..core import ident, learning, lifted, repetitive
 from ..core.evaluation import Evaluation, nan_metrics
 from ..rig.faults import RIG_FAULTS
+from .exact import exact_model
 
 
 # --------------------------------------------------------------------------------------------
@@ -275,10 +278,15 @@ class PeriodicModel:
     def __repr__(self):
         return self.name
 
-    def of(self, fit, period):
+    def of(self, fit, period, params=None):
         """The model the method works from, of an identification
-        (:class:`~ehlib.experiments.iteration.PeriodicIdentification`)."""
+        (:class:`~ehlib.experiments.iteration.PeriodicIdentification`) on the rig ``params``."""
         return fit.periodic
+
+    def validation_of(self, fit, period, params=None):
+        """The model the design is checked on, of the independent validation run's
+        identification: the same kind of model as :meth:`of`."""
+        return self.of(fit, period, params)
 
     def fitter(self, data, delay):
         """``fit(order, window)``: this kind of model of that structure identified from ``data``
@@ -293,7 +301,7 @@ class TimeInvariantModel(PeriodicModel):
 
     name = "lti"
 
-    def of(self, fit, period):
+    def of(self, fit, period, params=None):
         return ident.PeriodicARXModel.from_lti(fit.lti, period)
 
     def fitter(self, data, delay):
@@ -307,7 +315,7 @@ class AveragedModel(PeriodicModel):
 
     name = "averaged"
 
-    def of(self, fit, period):
+    def of(self, fit, period, params=None):
         return ident.PeriodicARXModel.from_lti(fit.periodic.mean_model(), period)
 
     def fitter(self, data, delay):
@@ -316,8 +324,32 @@ class AveragedModel(PeriodicModel):
             periodic(order, window).mean_model(), data.period)
 
 
+class ExactModel(PeriodicModel):
+    """The rig's exact linearisation about the iteration's nominal input, with the orders of the
+    model identified and its own delay (the first sample its input moves, which noisy data may
+    place later): what a perfect identification would find
+    (:func:`ehlib.experiments.exact.exact_model`). Only a simulator has it: it reads the rig's
+    parameters, which the paper's method never does."""
+
+    name = "exact"
+
+    def of(self, fit, period, params=None):
+        m = fit.periodic
+        model, _ = exact_model(fit.data.in_nom, params=params, na=m.na, nb=m.nb)
+        return model
+
+    def validation_of(self, fit, period, params=None):
+        """The periodic model identified from the independent validation run: the design on
+        the exact model is checked on a model the rig's data give."""
+        return fit.periodic
+
+    def fitter(self, data, delay):
+        raise ValueError("model: the exact model has no structure to choose")
+
+
 PERIODIC = PeriodicModel()
 TIME_INVARIANT = TimeInvariantModel()
 AVERAGED = AveragedModel()
+EXACT = ExactModel()
 #: The models by name.
-MODELS = {m.name: m for m in (PERIODIC, TIME_INVARIANT, AVERAGED)}
+MODELS = {m.name: m for m in (PERIODIC, TIME_INVARIANT, AVERAGED, EXACT)}

@@ -166,7 +166,7 @@ def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=T
     """Baseline and ``iterations`` successive iterations (Sections 3, 6, 7); a :class:`Reproduction`.
 
     ``design`` names one of :data:`ehlib.experiments.designs.DESIGNS` (or is a :class:`~ehlib.experiments.designs.Design`);
-    ``overrides`` replace its settings for a study (``reproduce(design="paper", order=8)``), not
+    ``overrides`` replace its settings for a study (``reproduce(design="paper-output", order=8)``), not
     per seed. Iteration k works about the nominal in force after k - 1 (the baseline's steady
     state for k = 1). ``progress`` is an optional callable receiving a line per stage. The rig is
     ``params`` or the named rig ``variant`` (not both; default the as-built rig).

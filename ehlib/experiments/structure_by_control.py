@@ -1,4 +1,5 @@
-"""The model structure of the paper's design chosen from data, for control (design ``paper-selected``).
+"""The model structure chosen from data by control: the modification of the paper's method in the
+design ``modified-structure`` (the paper fixes order 18, each point fitted on its own).
 
 The paper fixes the order of its point models at 18. On our rig that choice fails, and the
 standard criteria do not find a better one: one-step prediction and free-run simulation error on

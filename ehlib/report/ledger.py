@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import pathlib
 import zlib
+from math import comb
 from dataclasses import dataclass
 
 import numpy as np
@@ -153,28 +154,31 @@ CLAIMS = {c.id: c for c in (
 
 #: Which designs each claim is tested for. The scheduling claims pair a design with its
 #: ablation (``PAIRS``); the amplitude claim is of the baseline.
-MAIN = ("paper", "paper-selected", "learning")
+MAIN = ("paper-output", "paper-input", "modified-structure", "learning")
 APPLIES = {"periodic-model-predicts-better": MAIN, "largest-difference-near-nose": MAIN,
            "lifted-stable": MAIN, "stable-on-validation-model": MAIN,
            "iteration-1-improves": MAIN, "iteration-2-improves": MAIN,
            "two-iterations-improve": MAIN, "new-model-predicts-better": MAIN,
            "nonrepeatable-falls": MAIN,
-           "scheduling-beats-time-invariant": ("paper", "paper-selected", "low-order-rc",
-                                               "learning"),
-           "scheduling-beats-averaged": ("paper", "paper-selected", "low-order-rc", "learning"),
+           "scheduling-beats-time-invariant": ("paper-output", "paper-input", "modified-structure",
+                                               "low-order-rc", "learning"),
+           "scheduling-beats-averaged": ("paper-output", "paper-input", "modified-structure",
+                                         "low-order-rc", "learning"),
            "error-grows-with-amplitude": ("baseline",),
            "online-loop-helps": ("learning",), "learning-beats-paper-method": ("learning",)}
 #: The designs a paired claim compares each design with.
-PAIRS = {"scheduling-beats-time-invariant": {"paper": "paper-lti",
-                                             "paper-selected": "paper-selected-lti",
+PAIRS = {"scheduling-beats-time-invariant": {"paper-output": "paper-output-lti",
+                                             "paper-input": "paper-input-lti",
+                                             "modified-structure": "modified-structure-lti",
                                              "low-order-rc": "rc-lti",
                                              "learning": "learning-lti"},
-         "scheduling-beats-averaged": {"paper": "paper-averaged",
-                                       "paper-selected": "paper-selected-averaged",
+         "scheduling-beats-averaged": {"paper-output": "paper-output-averaged",
+                                       "paper-input": "paper-input-averaged",
+                                       "modified-structure": "modified-structure-averaged",
                                        "low-order-rc": "rc-averaged",
                                        "learning": "learning-averaged"},
          "online-loop-helps": {"learning": "learning-fixed"},
-         "learning-beats-paper-method": {"learning": "paper-selected"}}
+         "learning-beats-paper-method": {"learning": "modified-structure"}}
 #: The claims of the paper's Sections 3-7 about one design's iterations, in the ledger's order.
 ITERATION_CLAIMS = ("periodic-model-predicts-better", "largest-difference-near-nose",
                     "lifted-stable", "stable-on-validation-model", "iteration-1-improves",
@@ -407,42 +411,42 @@ SAID = {
                "the time-invariant design's error grows faster than the profile",
                "the time-invariant design's error does not grow faster than the profile",
                "the time-invariant design's error grows no measurably faster than the profile"),
-    "pred": ("periodic-model-predicts-better", "paper-selected",
+    "pred": ("periodic-model-predicts-better", "modified-structure",
              "the periodic model predicts the rig better than a time-invariant one on data neither "
              "was fitted to",
              "the periodic model does not predict the rig better than a time-invariant one on data "
              "neither was fitted to",
              "the periodic model predicts the rig no measurably better than a time-invariant one "
              "on data neither was fitted to"),
-    "new": ("new-model-predicts-better", "paper-selected",
+    "new": ("new-model-predicts-better", "modified-structure",
             "with the structure chosen from data, a model identified about the improved "
             "trajectory predicts better than the previous one",
             "with the structure chosen from data, a model identified about the improved "
             "trajectory does not predict better than the previous one",
             "with the structure chosen from data, a model identified about the improved "
             "trajectory predicts no measurably better than the previous one"),
-    "it1": ("iteration-1-improves", "paper-selected", "the first iteration improves the tracking",
+    "it1": ("iteration-1-improves", "modified-structure", "the first iteration improves the tracking",
             "the first iteration does not improve the tracking",
             "the first iteration changes the tracking by less than the spread over seeds"),
-    "it2": ("iteration-2-improves", "paper-selected", "the second improves it further",
+    "it2": ("iteration-2-improves", "modified-structure", "the second improves it further",
             "the second does not improve it further",
             "the second changes it by less than the spread over seeds"),
-    "lti": ("scheduling-beats-time-invariant", "paper-selected",
+    "lti": ("scheduling-beats-time-invariant", "modified-structure",
             "the scheduled periodic model tracks better than a time-invariant one",
             "the scheduled periodic model does not track better than a time-invariant one",
             "the scheduled periodic model tracks no measurably better than a time-invariant one"),
-    "avg": ("scheduling-beats-averaged", "paper-selected",
+    "avg": ("scheduling-beats-averaged", "modified-structure",
             "better than the periodic model averaged over the period",
             "no better than the periodic model averaged over the period",
             "no measurably better than the periodic model averaged over the period"),
-    "fix_own": ("lifted-stable", "paper", "it is stable on its own model",
+    "fix_own": ("lifted-stable", "paper-output", "it is stable on its own model",
                 "it is unstable on its own model",
                 "its radius on its own model is too close to 1 to tell"),
-    "fix_val": ("stable-on-validation-model", "paper",
+    "fix_val": ("stable-on-validation-model", "paper-output",
                 "it is stable on a model identified from an independent run",
                 "it is unstable on a model identified from an independent run",
                 "its radius on a model identified from an independent run is too close to 1 to tell"),
-    "fix_two": ("two-iterations-improve", "paper",
+    "fix_two": ("two-iterations-improve", "paper-output",
                 "its two iterations improve on the baseline",
                 "its two iterations do not improve on the baseline",
                 "its two iterations change the baseline's error by less than the spread over seeds"),
@@ -499,3 +503,32 @@ def read(path):
     if bad:
         raise ValueError(f"{path}: unknown verdicts or claims: {bad}")
     return table
+
+
+def median_interval(q, level=LEVEL):
+    """The distribution-free confidence interval of the median of the values ``q`` at coverage
+    at least ``level``: the order statistics ``(q_(k), q_(n + 1 - k))``, k the largest rank with
+    ``P(Binomial(n, 1/2) < k) <= (1 - level) / 2`` (exact for any continuous distribution; ties
+    and infinite values are allowed). Returns ``(low, high, coverage)``, the coverage the exact
+    one of those ranks.
+
+    >>> from ehlib.report.ledger import median_interval
+    >>> low, high, coverage = median_interval(range(1, 21))
+    >>> low, high, round(coverage, 3)                 # ranks 6 and 15 of 20
+    (6.0, 15.0, 0.959)
+    """
+    q = np.sort(np.asarray(q, dtype=float))
+    if q.ndim != 1 or q.size < 2 or np.isnan(q).any():
+        raise ValueError(f"q: expected at least two values without NaN, got {q!r}")
+    if not 0 < level < 1:
+        raise ValueError(f"level: expected a coverage in (0, 1), got {level!r}")
+    n = q.size
+    # cdf[i] = P(Binomial(n, 1/2) <= i)
+    cdf = np.cumsum([comb(n, i) for i in range(n + 1)]) / 2.0 ** n
+    k = 0
+    while k + 1 <= n // 2 and cdf[k] <= (1 - level) / 2:   # P(B <= k) = P(B < k + 1)
+        k += 1
+    if k == 0:
+        return float(q[0]), float(q[-1]), float(1 - 2 * 0.5 ** n)
+    coverage = 1 - 2 * cdf[k - 1]
+    return float(q[k - 1]), float(q[n - k]), float(coverage)

@@ -16,6 +16,7 @@ import pandas as pd
 from ..files import csv_tables
 from ..studies.kinds import ITERATIONS
 from . import paper
+from .ledger import median_interval
 from .prose import count
 from .tables import DASH, stage_label
 
@@ -136,7 +137,7 @@ def fp_spread_summary(spread):
     flips = int(cells.verdict.nunique().gt(1).sum())
     moved = int(structure.groupby([results.design, results.stage, results.seed]).nunique()
                 .gt(1).sum())
-    chose = results[results.design == "paper-selected"].groupby(["stage", "seed"]).ngroups
+    chose = results[results.design == "modified-structure"].groupby(["stage", "seed"]).ngroups
     return {"fp_seeds": f"{spread.seed.min()}-{spread.seed.max()}",
             "fp_core_count": int(spread.core_type.nunique()),
             "fp_core_types": ", ".join(dict.fromkeys(spread.core_type)),
@@ -220,3 +221,54 @@ def stage_summary(stats, groups=("design",)):
             "non-repeatable RMS: median (µm)": g["nonrepeatable_rms_um"].median(),
             "accepted": DASH if stage == "nominal" else f'{int(g["accepted"].sum())}/{len(g)}'}
     return pd.DataFrame(rows).T
+
+
+#: The columns of ``data/paper_diagnosis.csv`` (:func:`diagnosis_summary`).
+DIAGNOSIS_COLUMNS = ("rung", "scheduling", "rig", "seeds", "it1_ratio_median", "it1_ci_low",
+                     "it1_ci_high", "it1_accepted", "it2_ratio_median", "it2_ci_low",
+                     "it2_ci_high", "it2_accepted", "two_ratio_median", "radius_median",
+                     "radius_exact_median", "cond_median", "se_b_rel_median")
+
+
+def diagnosis_summary(study):
+    """The diagnosis ladder (``data/diagnosis_study.csv``) summarised, one row per rung,
+    scheduling convention and rig (:data:`DIAGNOSIS_COLUMNS`), each over its seeds:
+
+    * ``it1_ratio`` and ``it2_ratio``: the RMS error of the iteration's own result on the rig
+      (``candidate_rms_um``) over the baseline's (the paper: 50/95 = 0.53 after the first,
+      22/95 = 0.23 after the second); a result that did not run counts as infinitely bad. The
+      median and its distribution-free 95% interval (:func:`ehlib.report.ledger.median_interval`);
+      ``itK_accepted`` how many were accepted (beyond the noise, on the rig);
+    * ``two_ratio_median``: the error of the nominal in force after two iterations over the
+      baseline's (a result not accepted leaves the previous one in force);
+    * ``radius_median``: the largest over the two iterations of the lifted spectral radius of the
+      design's loop on its own model (eq. 16); ``radius_exact_median`` the same loop on the rig's
+      exact model about the nominal (``radius_exact``); infinite where none was designed;
+    * ``cond_median``: the median over the points of the condition number of the first
+      iteration's least squares (eq. 13), ``se_b_rel_median`` the standard error of B relative
+      to B, both medians over the seeds.
+    """
+    rows = []
+    for (rung, scheduling, rig), g in study.groupby(["rung", "scheduling", "rig"], sort=False):
+        by = {stage: t.set_index("seed") for stage, t in g.groupby("stage")}
+        base = by["nominal"]["rms_error_um"]
+        row = {"rung": rung, "scheduling": scheduling, "rig": rig, "seeds": int(base.size)}
+        for k in (1, 2):
+            it = by[f"iteration {k}"]
+            q = (it["candidate_rms_um"] / base).fillna(np.inf)
+            low, high, _ = median_interval(q.to_numpy())
+            row.update({f"it{k}_ratio_median": float(np.median(q)), f"it{k}_ci_low": low,
+                        f"it{k}_ci_high": high,
+                        f"it{k}_accepted": int(it["accepted"].astype(str).eq("True").sum())})
+        row["two_ratio_median"] = float(np.median(by["iteration 2"]["rms_error_um"] / base))
+        its = g[g.stage != "nominal"]
+        for name, column in (("radius_median", "spectral_radius"),
+                             ("radius_exact_median", "radius_exact")):
+            worst = its.groupby("seed")[column].agg(
+                lambda v: np.inf if v.isna().any() else v.max())
+            row[name] = float(np.median(worst))
+        first = by["iteration 1"]
+        row["cond_median"] = float(first["cond_median"].median())
+        row["se_b_rel_median"] = float(first["se_b_rel_median"].median())
+        rows.append(row)
+    return pd.DataFrame(rows, columns=list(DIAGNOSIS_COLUMNS))

@@ -2,4 +2,4 @@
 and the named variants. The algorithms see only :class:`ehlib.rig.simulator.Rig`."""
 
 __all__ = ["params", "hydraulics", "inner_controllers", "inner_loop", "faults", "simulator",
-           "cam", "modes", "variant_facts"]
+           "linearisation", "cam", "modes", "variant_facts"]

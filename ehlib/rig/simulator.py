@@ -46,7 +46,9 @@ def _loop(s, xi, in_xam, p_supply, noise, p, a_k, b_k, c_k, d_k, h, n_sub, resol
     xi_new = np.zeros(n_xi)
     keep = record.shape[0] > 0
     for k in range(in_xam.shape[0]):
-        x_meas = resolution * math.floor((s[7] + noise[k]) / resolution + 0.5)
+        x_meas = s[7] + noise[k]
+        if resolution > 0.0:                  # the encoder's steps (0: an exact reading)
+            x_meas = resolution * math.floor(x_meas / resolution + 0.5)
         e = in_xam[k] - x_meas
         v3m = d_k * e
         for i in range(n_xi):

@@ -30,15 +30,16 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from ..core import ident
+from ..core import ident, lifted
 from ..core.harmonics import band_rms_hz
 from ..experiments.baseline import run_baseline
+from ..experiments.exact import exact_model
 from ..experiments.procedure import reproduce
 from ..rig import cam
 from ..rig.params import load_rig_parameters
 from ..rig.simulator import Rig, simulate
 from .engine import ONE_THREAD, map_rows
-from .kinds import (FP_COLUMNS, FP_CORE_TYPES, ITERATIONS, MAP_NOISE,
+from .kinds import (FP_COLUMNS, FP_CORE_TYPES, ITERATIONS, MAP_NOISE, RUNGS,
                     SPECTRUM_BANDS_HZ, band_label)
 
 #: How the studies' CSVs store a float: nine significant digits, enough for a spectral radius
@@ -105,13 +106,36 @@ def prediction_columns(rep):
     return rows
 
 
+#: The scalings of the perturbed reference the paper's method tries (Figure 9), as the columns
+#: of :func:`scaling_columns` name them.
+SCALINGS = (0.25, 0.5, 0.75, 1.0)
+
+
+def scaling_columns(rep):
+    """Figure 9 per seed: for each stage, the full-reference RMS error (µm) on the rig of each
+    scaling s of :data:`SCALINGS` the iteration ran (``rms_s25_um`` ... ``rms_s100_um``), NaN
+    where the scaling was not run or failed (and for the nominal and the learning design)."""
+    names = [f"rms_s{round(100 * s)}_um" for s in SCALINGS]
+    rows = [dict.fromkeys(names, float("nan"))]
+    for it in rep.iterations:
+        row = dict.fromkeys(names, float("nan"))
+        for run in it.runs:
+            key = f"rms_s{round(100 * run.scaling)}_um"
+            if key in row and not run.diverged:
+                row[key] = run.full_metrics["rms"] * 1e6
+        rows.append(row)
+    return rows
+
+
 def study_rows(rep):
     """A reproduction as the studies store it: the rows of its Table 1
-    (:meth:`~ehlib.experiments.procedure.Reproduction.table1`) with :func:`prediction_columns` beside, and
-    ``certificate_radius``: a learning iteration's convergence certificate on the validation
-    model (:func:`ehlib.core.learning.certificate`; NaN for the other stages and designs)."""
+    (:meth:`~ehlib.experiments.procedure.Reproduction.table1`) with :func:`prediction_columns`
+    and :func:`scaling_columns` beside, and ``certificate_radius``: a learning iteration's
+    convergence certificate on the validation model (:func:`ehlib.core.learning.certificate`;
+    NaN for the other stages and designs)."""
     table = rep.table1()
-    extra = pd.DataFrame(prediction_columns(rep))
+    extra = pd.concat([pd.DataFrame(prediction_columns(rep)),
+                       pd.DataFrame(scaling_columns(rep))], axis=1)
     extra["certificate_radius"] = [float("nan")] + [
         float("nan") if it.certificate is None else float(it.certificate.radius)
         for it in rep.iterations]
@@ -143,7 +167,7 @@ def map_job(job):
     """One run of the map: ``(cell, seed)`` -> Table 1 rows of the paper's design with the cell's
     settings, labelled with the cell's columns and the seed."""
     (order, revolutions, excitation_um, scheduling, noise), seed = job
-    rep = reproduce(seed=seed, iterations=ITERATIONS, design="paper", order=order, window=0,
+    rep = reproduce(seed=seed, iterations=ITERATIONS, design="paper-output", order=order, window=0,
                     m_cycle=revolutions, scheduling=scheduling,
                     excitations=(excitation_um * 1e-6, excitation_um * 1e-6 / 3),
                     params=load_rig_parameters(**MAP_NOISE[noise]))
@@ -249,6 +273,48 @@ def variant_job(job):
     variant, design, seed = job
     rep = reproduce(seed=seed, iterations=2, design=design, variant=variant)
     return labelled(study_rows(rep), {"variant": variant, "design": design, "seed": int(seed)})
+
+
+# --------------------------------------------------------------------------------------------
+# The paper's design diagnosed rung by rung
+
+def _fit_conditioning(it):
+    """The per-point conditioning of an iteration's periodic least squares (eq. 13): the median
+    and largest condition number over the points, and the median over the points of the
+    standard error of B relative to B (norms over the coefficients of each point)."""
+    model = it.identification.periodic
+    du, dy = it.data.cycles(0, it.data.n_cycles)
+    _, se_b = ident.periodic_standard_errors(model, du, dy)
+    rel = np.linalg.norm(se_b, axis=1) / np.linalg.norm(model.B, axis=1)
+    return (float(np.median(model.condition_numbers)), float(np.max(model.condition_numbers)),
+            float(np.median(rel)))
+
+
+def diagnosis_job(job):
+    """One cell of the diagnosis: ``(rung, scheduling, rig, seed)`` -> the study rows of the
+    paper's design (``paper-<scheduling>``) with the rung's settings
+    (:data:`~ehlib.studies.kinds.RUNGS`) on the rig, labelled, with for each iteration the lifted
+    radius of its controller on the rig's exact model about its nominal (``radius_exact``,
+    eq. 16; the exact model with the design's orders and its own delay) and its fit's
+    conditioning (``cond_median``, ``cond_max``, ``se_b_rel_median``)."""
+    rung, scheduling, rig, seed = job
+    rep = reproduce(seed=seed, iterations=ITERATIONS, design=f"paper-{scheduling}",
+                    variant=rig, **RUNGS[rung])
+    table = study_rows(rep)
+    names = ("radius_exact", "cond_median", "cond_max", "se_b_rel_median")
+    extra = [dict.fromkeys(names, float("nan"))]
+    for it in rep.iterations:
+        row = dict(zip(names[1:], _fit_conditioning(it)))
+        row["radius_exact"] = float("nan")
+        if it.controller is not None:
+            m = it.identification.periodic
+            exact, _ = exact_model(it.data.in_nom, variant=rig, na=m.na, nb=m.nb)
+            row["radius_exact"] = lifted.lifted_stability(it.controller,
+                                                          plant=exact).spectral_radius
+        extra.append(row)
+    table = pd.concat([table, pd.DataFrame(extra)], axis=1).drop(columns=["scheduling"])
+    return labelled(table, {"rung": rung, "scheduling": scheduling, "rig": rig,
+                            "seed": int(seed)})
 
 
 # --------------------------------------------------------------------------------------------

@@ -11,6 +11,8 @@ The kinds are ``python -m ehlib study KIND`` (:mod:`ehlib.studies.runs` runs the
 * ``order-map`` -- the map of the paper's fixed-order design, over its model order,
   identification revolutions, excitation, scheduling convention and the rig's noise;
 * ``band`` -- the learning band of the headline design;
+* ``diagnosis`` -- the paper's design as written, rung by rung from the rig's exact
+  linearisation to the paper's noisy identification (:data:`RUNGS`);
 * ``fp-spread`` -- Table 1 under other sets of BLAS kernels (the reproduction notes).
 """
 from __future__ import annotations
@@ -26,23 +28,28 @@ from ..rig.params import rig_variants
 
 #: The seeds of the seed study: every design and every ablation is run on all of them.
 SEEDS = tuple(range(20))
-#: The compared designs.
-DESIGNS = ("paper", "paper-selected", "learning")
+#: The compared designs: the paper's design as written under each reading of its scheduling, the
+#: modified method and the headline design.
+DESIGNS = ("paper-output", "paper-input", "modified-structure", "learning")
 #: The ablations, with the label the chapters give them: the headline design without its online
 #: loop, and each control law (learning, repetitive) with its model periodic (scheduled),
 #: time-invariant (re-identified about each nominal) or the periodic model averaged over the
-#: period, for the headline design, the paper's fixed design, the paper's method with its
-#: structure chosen from data and the low-order repetitive design.
+#: period, for the headline design, the paper's design as written (both readings), the modified
+#: method and the low-order repetitive design.
 ABLATIONS = {"learning": "learning, periodic", "learning-fixed": "learning, periodic, held fixed",
              "learning-lti": "learning, time-invariant", "learning-averaged": "learning, averaged",
              "low-order-rc": "repetitive (order 2), periodic",
              "rc-lti": "repetitive (order 2), time-invariant",
              "rc-averaged": "repetitive (order 2), averaged",
-             "paper": "the paper's design, periodic", "paper-lti": "the paper's design, "
-             "time-invariant", "paper-averaged": "the paper's design, averaged",
-             "paper-selected": "structure chosen from data, periodic",
-             "paper-selected-lti": "structure chosen from data, time-invariant",
-             "paper-selected-averaged": "structure chosen from data, averaged"}
+             "paper-output": "the paper's design (output-scheduled), periodic",
+             "paper-output-lti": "the paper's design (output-scheduled), time-invariant",
+             "paper-output-averaged": "the paper's design (output-scheduled), averaged",
+             "paper-input": "the paper's design (input-scheduled), periodic",
+             "paper-input-lti": "the paper's design (input-scheduled), time-invariant",
+             "paper-input-averaged": "the paper's design (input-scheduled), averaged",
+             "modified-structure": "the modified method, periodic",
+             "modified-structure-lti": "the modified method, time-invariant",
+             "modified-structure-averaged": "the modified method, averaged"}
 #: Every design of the seed study, in file order.
 STUDY_DESIGNS = DESIGNS + tuple(d for d in ABLATIONS if d not in DESIGNS)
 ITERATIONS = 2
@@ -80,7 +87,7 @@ def band_label(harmonics):
 #: OpenBLAS picks its kernels for the CPU it runs on (``"own"``); ``OPENBLAS_CORETYPE`` forces
 #: a set, so that one machine computes what others would.
 FP_CORE_TYPES = ("own", "Prescott", "Nehalem", "SandyBridge", "Haswell", "SkylakeX")
-FP_DESIGNS = ("paper", "paper-selected", "learning")
+FP_DESIGNS = ("paper-output", "modified-structure", "learning")
 FP_SEEDS = tuple(range(5))
 #: The columns of Table 1 the reproduction notes compare.
 FP_COLUMNS = ["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "candidate_max_um",
@@ -90,9 +97,27 @@ FP_COLUMNS = ["stage", "max_error_um", "rms_error_um", "nonrepeatable_rms_um", "
 
 #: The variant study: the rigs, the designs and the seeds (the seed study's: every claim of the
 #: ledger on as many).
-VARIANTS = ("as-built", "sized", "fast-inner", "saturating")
-VARIANT_DESIGNS = ("paper", "paper-selected", "learning")
+VARIANTS = ("as-built", "sized", "fast-inner", "saturating", "paper-matched")
+VARIANT_DESIGNS = ("paper-output", "paper-input", "modified-structure", "learning")
 VARIANT_SEEDS = SEEDS
+
+#: The diagnosis of the paper's design: the rungs of the ladder (only the model changes from one
+#: to the next; every rung is run, judged and accepted on the rig with its noise), each the
+#: settings that replace the paper's design's (ehlib.experiments.designs):
+#:
+#: * ``exact`` -- eq. (15) and its feedforward designed on the rig's exact linearisation about
+#:   each iteration's nominal, in the identified model's structure (what only a simulator has,
+#:   ehlib.experiments.exact): the method's own limit on this rig;
+#: * ``noise-free-400``, ``noise-free-100`` -- order 18 identified from runs of the rig without
+#:   its noise, quantisation, ripple and drift, over 400 and 100 revolutions;
+#: * ``as-written`` -- the paper's design as written (100 revolutions, with the rig's noise).
+RUNGS = {"exact": {"model": "exact"},
+         "noise-free-400": {"identification": "noise-free", "m_cycle": 400},
+         "noise-free-100": {"identification": "noise-free", "m_cycle": 100},
+         "as-written": {}}
+DIAGNOSIS_SCHEDULINGS = ("output", "input")
+DIAGNOSIS_RIGS = ("as-built", "paper-matched")
+DIAGNOSIS_SEEDS = SEEDS
 
 
 def map_cells():
@@ -242,6 +267,16 @@ KINDS = {k.name: k for k in [
          _band_jobs,
          lambda j: {"set": j[0], "band": band_label(j[1]), "seed": j[2]},
          "band_study.csv", "the learning band of the headline design (chapter 8)"),
+    Kind("diagnosis",
+         (_names("--rungs", tuple(RUNGS), tuple(RUNGS), "the rungs of the ladder"),
+          _names("--schedulings", DIAGNOSIS_SCHEDULINGS, MAP_SCHEDULINGS,
+                 "scheduling conventions of eq. (15)"),
+          _names("--rigs", DIAGNOSIS_RIGS, _RIG_NAMES, "rig variants"),
+          _ints(SEEDS_OPTION, DIAGNOSIS_SEEDS, "seeds")),
+         lambda a: [(r, sch, v, s) for r in a["--rungs"] for sch in a["--schedulings"]
+                    for v in a["--rigs"] for s in a[SEEDS_OPTION]],
+         lambda j: {"rung": j[0], "scheduling": j[1], "rig": j[2], "seed": j[3]},
+         "diagnosis_study.csv", "the paper's design diagnosed rung by rung (chapter 7)"),
     Kind("fp-spread",
          (_names("--core-types", FP_CORE_TYPES, FP_CORE_TYPES,
                  "OpenBLAS kernel sets (own: the CPU's choice)"),
