@@ -26,8 +26,10 @@ CAM_FILE = DATA_DIR / "cam_profile.csv"
 #: The cam's nose, j (0-based; the paper's j = 80 counts from 1 at the same place): the peak
 #: lift and the greatest deceleration.
 NOSE = 80
-#: The points of the period within this distance of the nose count as "near the nose".
-NEAR_NOSE = 20
+#: The points of the period within this distance of the nose count as "near the nose": 10
+#: points either way (5 ms at 2 kHz), where the lift is still within 87% of its peak; the paper
+#: says "near the peak amplitude ... (i.e. j = 80)".
+NEAR_NOSE = 10
 
 
 def near_nose(half_width=NEAR_NOSE, N=N_DEFAULT):

@@ -114,11 +114,16 @@ SCALINGS = (0.25, 0.5, 0.75, 1.0)
 def scaling_columns(rep):
     """Figure 9 per seed: for each stage, the full-reference RMS error (µm) on the rig of each
     scaling s of :data:`SCALINGS` the iteration ran (``rms_s25_um`` ... ``rms_s100_um``), NaN
-    where the scaling was not run or failed (and for the nominal and the learning design)."""
-    names = [f"rms_s{round(100 * s)}_um" for s in SCALINGS]
+    where the scaling was not run or failed (and for the nominal and the learning design), and
+    the size of the perturbed reference at s = 1, ``r - x_nom`` about the iteration's nominal
+    (``gap_rms_um``, ``gap_max_um``): a scaling s of it is a deviation of s times that size."""
+    names = [f"rms_s{round(100 * s)}_um" for s in SCALINGS] + ["gap_rms_um", "gap_max_um"]
     rows = [dict.fromkeys(names, float("nan"))]
     for it in rep.iterations:
         row = dict.fromkeys(names, float("nan"))
+        gap = it.reference - it.data.x_nom
+        row["gap_rms_um"] = float(np.sqrt(np.mean(gap ** 2))) * 1e6
+        row["gap_max_um"] = float(np.max(np.abs(gap))) * 1e6
         for run in it.runs:
             key = f"rms_s{round(100 * run.scaling)}_um"
             if key in row and not run.diverged:
