@@ -1,6 +1,6 @@
 """The claims ledger (:mod:`ehlib.report.ledger`): writes ``data/claims.csv`` from the study CSVs.
 
-Reads ``data/seed_study.csv``, ``data/baseline_study.csv`` and ``data/variant_study.csv``
+Reads the criteria (``data/criteria.csv``), ``data/seed_study.csv``, ``data/baseline_study.csv`` and ``data/variant_study.csv``
 (``scripts/seed_study.py``, ``scripts/variant_study.py``); takes a second. A test recomputes the
 ledger from the same files and compares it with the committed one.
 
@@ -19,9 +19,10 @@ def main():
     args = parser.parse_args()
     table = ledger.from_files(args.data)
     ledger.write(table, args.out)
-    counts = table["verdict"].value_counts().to_dict()
-    print(f"wrote {args.out}: {len(table)} rows; " +
-          ", ".join(f"{v}: {counts.get(v, 0)}" for v in ledger.VERDICTS))
+    for column, names in (("direction", ledger.DIRECTIONS), ("size", ledger.SIZES)):
+        counts = table[column].value_counts().to_dict()
+        print(f"{column}: " + ", ".join(f"{v}: {counts[v]}" for v in names if v in counts))
+    print(f"wrote {args.out}: {len(table)} rows")
 
 
 if __name__ == "__main__":

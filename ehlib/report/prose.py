@@ -115,8 +115,7 @@ def compare(a, b, lower="lower", higher="higher", same="the same as", within=0.0
 
 
 def verdict_words(verdict):
-    """A ledger verdict (:mod:`ehlib.report.ledger`) as the prose says it: "holds", "holds in part",
-    "does not hold" or "is undecided (within the spread over seeds)".
+    """A ledger direction verdict (:mod:`ehlib.report.ledger`) as the prose says it.
 
     >>> from ehlib.report.prose import verdict_words
 
@@ -125,43 +124,57 @@ def verdict_words(verdict):
     """
     known = {"holds": "holds", "holds in part": "holds in part",
              "does not hold": "does not hold",
-             "undecided": "is undecided (the interval over seeds reaches across the threshold)"}
+             "undecided": "is undecided (the interval over seeds reaches across the threshold)",
+             "no material effect": "has no material effect (the interval lies within the "
+                                   "claim's equivalence margin)",
+             "not applicable": "is not applicable (its premise fails on most seeds)",
+             "not testable here": "is not testable here (the rig lacks the claim's cause)"}
     if verdict not in known:
         raise ValueError(f"verdict: expected one of {', '.join(known)}, got {verdict!r}")
     return known[verdict]
 
 
-def tally(verdicts, noun="claims"):
-    """How many of ``verdicts`` (ledger verdicts) are each verdict, in words, most frequent
-    first: "*holds* for 7 of the 9 claims, *holds in part* for 1, *undecided* for 1".
+def tally(verdicts, noun="claims", mark="*"):
+    """How many of ``verdicts`` (ledger direction or size verdicts) are each verdict, in words,
+    most frequent first, each wrapped in ``mark`` ("" for glued text, which is shown as it is):
+    "*holds* for 7 of the 9 claims, *holds in part* for 1, *undecided* for 1".
 
     >>> from ehlib.report.prose import tally
     >>> tally(["holds", "holds", "undecided"])
     '*holds* for 2 of the 3 claims, *undecided* for 1'
+    >>> tally(["matches the paper", "not comparable"], mark="")
+    'matches the paper for 1 of the 2 claims, not comparable for 1'
     """
     verdicts = list(verdicts)
     if not verdicts:
         raise ValueError("verdicts: expected at least one verdict")
+    sizes = ("matches the paper", "above the paper's value", "below the paper's value",
+             "not comparable")
     counts = {}
     for v in verdicts:
-        verdict_words(v)                       # a known verdict, or an error naming it
+        if v not in sizes:
+            verdict_words(v)                   # a known verdict, or an error naming it
         counts[v] = counts.get(v, 0) + 1
     ranked = sorted(counts.items(), key=lambda kv: -kv[1])
     first, k = ranked[0]
-    parts = [f"*{first}* for {count(k, len(verdicts), noun)}"]
-    parts += [f"*{v}* for {n}" for v, n in ranked[1:]]
+    parts = [f"{mark}{first}{mark} for {count(k, len(verdicts), noun)}"]
+    parts += [f"{mark}{v}{mark} for {n}" for v, n in ranked[1:]]
     return ", ".join(parts)
 
 
-def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*"):
-    """What a sentence says of a claim, chosen by its ledger verdict, with the verdict after it.
+def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*", size=""):
+    """What a sentence says of a claim, chosen by its ledger direction verdict, with the verdict
+    after it.
 
     ``holds`` is the clause when the claim holds (also said, with the count of ``k`` of ``n``
-    seeds, when it holds in part), ``fails`` when it does not hold and ``undecided`` when the
-    interval over seeds reaches across the threshold. The prose then never asserts what its
-    verdict in brackets denies; after a clause that denies the claim, the bracket says that it
-    is the claim that does not hold ("(the claim *does not hold*)"). ``mark`` wraps the
-    verdict (Markdown's italics by default; "" for glued text, which is shown as it is).
+    seeds, when it holds in part), ``fails`` when it does not hold or has no material effect,
+    and ``undecided`` when the interval over seeds reaches across the threshold (and when the
+    claim is not testable here or not applicable, whose brackets say so). The prose then never
+    asserts what its verdict in brackets denies; after a clause that denies the claim, the
+    bracket says that it is the claim that does not hold ("(the claim *does not hold*)").
+    ``mark`` wraps the verdict (Markdown's italics by default; "" for glued text, which is shown
+    as it is); ``size``, the size verdict's clause (:func:`ehlib.report.ledger.size_said`), goes
+    into the same brackets.
 
     >>> from ehlib.report.prose import claim_said
 
@@ -172,17 +185,26 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*"):
     >>> claim_said("undecided", "it tracks better", "it does not track better",
     ...            "it tracks no measurably better")
     'it tracks no measurably better (*undecided*)'
+    >>> claim_said("no material effect", "it tracks better", "it does not track better",
+    ...            "it tracks no measurably better", size="size: *matches the paper*")
+    'it does not track better (*no material effect*; size: *matches the paper*)'
     """
     verdict_words(verdict)                     # a known verdict, or an error naming it
     for name, text in (("holds", holds), ("fails", fails), ("undecided", undecided)):
         if not isinstance(text, str) or not text.strip():
             raise ValueError(f"{name}: expected the clause the prose says, a non-empty str")
+    extra = f"; {size}" if size else ""
     if verdict == "holds":
-        return f"{holds} ({mark}holds{mark})"
+        return f"{holds} ({mark}holds{mark}{extra})"
     if verdict == "holds in part":
         if k is None or n is None:
             raise ValueError("k, n: a claim that holds in part is said with its count of seeds")
-        return f"{holds} on {count(k, n)} ({mark}holds in part{mark})"
+        return f"{holds} on {count(k, n)} ({mark}holds in part{mark}{extra})"
     if verdict == "does not hold":
-        return f"{fails} (the claim {mark}does not hold{mark})"
-    return f"{undecided} ({mark}undecided{mark})"
+        return f"{fails} (the claim {mark}does not hold{mark}{extra})"
+    if verdict == "no material effect":
+        return f"{fails} ({mark}no material effect{mark}{extra})"
+    if verdict in ("not applicable", "not testable here"):
+        why = verdict_words(verdict).split(" (", 1)[1].rstrip(")")
+        return f"{undecided} (the claim is {mark}{verdict}{mark}: {why})"
+    return f"{undecided} ({mark}undecided{mark}{extra})"

@@ -13,7 +13,7 @@ import pandas as pd
 
 from ..core.evaluation import EDGE
 from ..core.repetitive import learning_gain
-from .ledger import CLAIMS
+from .ledger import CLAIMS, CRITERIA_FILE
 
 DASH = "–"
 
@@ -169,10 +169,11 @@ def decimals_apart(values, threshold, fewest=2, most=6):
 
 def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels=None):
     """Rows of the claims ledger (:func:`ehlib.report.ledger.read`) as a reader meets them: the claim,
-    the design (``labels`` maps a design to its name in the chapter), the seeds on which the
-    criterion holds, the median of the per-seed quantity and its 95% interval, the paper's
-    value of the same quantity and the verdict. Returns ``(table, constant)`` as
-    :func:`drop_constant` does: what every row shares is for the prose to say once."""
+    the design (``labels`` maps a design to its name in the chapter), the seeds that count for
+    the claim, the median of the per-seed quantity and its exact interval, the range over the
+    seeds, the paper's value of the same quantity and the two verdicts. Returns
+    ``(table, constant)`` as :func:`drop_constant` does: what every row shares is for the prose
+    to say once."""
     t = claims
     if claim_ids is not None:
         t = t[t.claim.isin(list(claim_ids))]
@@ -189,12 +190,13 @@ def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels
         "claim": t.claim,
         "design": [labels.get(d, d) for d in t.design],
         **({"rig": t.rig} if rigs is None or len(rigs) > 1 else {}),
-        "holds on": [f"{h}/{n}" for h, n in zip(t.holds, t.seeds)],
+        "counts on": [f"{h}/{n}" for h, n in zip(t.holds, t.seeds)],
         "median": [_text(v, k) for v, k in zip(t["median"], d)],
-        "95% interval": [f"{_text(a, k)} to {_text(b, k)}"
-                         for a, b, k in zip(t.ci_low, t.ci_high, d)],
+        "interval": [f"{_text(a, k)} to {_text(b, k)}" for a, b, k in zip(t.ci_low, t.ci_high, d)],
+        "seeds' range": [f"{_text(a, k)} to {_text(b, k)}"
+                         for a, b, k in zip(t.seed_min, t.seed_max, d)],
         "paper": [_text(v, 2) for v in t.paper],
-        "verdict": t.verdict})
+        "direction": t.direction, "size": t["size"]})
     out.index = range(1, len(out) + 1)
     return drop_constant(out) if len(out) > 1 else (out, {})
 
@@ -254,13 +256,14 @@ def stage_label(stage):
     return f"after the {k}{suffix} iteration"
 
 
-def verdict_matrix(claims, designs, rig="as-built"):
-    """The ledger's verdicts as a matrix: one row a claim, one column per design of ``designs``
-    (design -> column name); a dash where the claim is not tested for a design."""
+def verdict_matrix(claims, designs, rig="as-built", column="direction"):
+    """The ledger's verdicts (``column``: ``direction`` or ``size``) as a matrix: one row a
+    claim, one column per design of ``designs`` (design -> column name); a dash where the claim
+    is not tested for a design."""
     t = claims[claims.rig == rig]
     out = pd.DataFrame(index=pd.unique(t.claim))
     for design, name in designs.items():
-        d = t[t.design == design].set_index("claim")["verdict"]
+        d = t[t.design == design].set_index("claim")[column]
         out[name] = [d.get(c, DASH) for c in out.index]
     out = out[(out != DASH).any(axis=1)]
     out.index.name = None
@@ -286,13 +289,24 @@ def ablation_table(study, labels):
 
 def claim_list():
     """The claims of the ledger (:data:`ehlib.report.ledger.CLAIMS`): each id with what the paper says
-    (or, beyond the paper, what we claim), where, and the criterion the ledger tests it by."""
-    table = pd.DataFrame({"claim": [c.id for c in CLAIMS.values()],
-                          "the claim": [c.statement for c in CLAIMS.values()],
-                          "where": [c.source for c in CLAIMS.values()],
-                          "criterion: per seed": [c.criterion for c in CLAIMS.values()]})
+    (or, beyond the paper, what we claim), where, the criterion the ledger tests it by, and the
+    revision of the criterion in force (``data/criteria.csv``)."""
+    cs = list(CLAIMS.values())
+    table = pd.DataFrame({"claim": [c.id for c in cs], "the claim": [c.statement for c in cs],
+                          "where": [c.source for c in cs],
+                          "criterion: per seed": [c.criterion for c in cs],
+                          "revision": [f"{c.revision} ({c.date})" for c in cs]})
     table.index = range(1, len(table) + 1)
     return table
+
+
+def criteria_revisions():
+    """Every revision of the criteria (``data/criteria.csv``) after the first: the claim, the
+    revision, its date and its reason."""
+    rows = pd.read_csv(CRITERIA_FILE, keep_default_na=False)
+    rows = rows[rows.revision > 1][["claim", "revision", "date", "reason"]]
+    rows.index = range(1, len(rows) + 1)
+    return rows
 
 
 #: The rows of the rig variants' facts table: label -> column of
@@ -324,11 +338,11 @@ def variant_facts(facts):
     return pd.DataFrame(rows, index=facts.index).T.rename_axis(None, axis=1)
 
 
-def verdicts_by_rig(claims, claim_ids):
-    """The ledger's verdicts per rig: one row per (claim, design) of ``claim_ids`` tested on the
-    rig variants, one column a rig."""
+def verdicts_by_rig(claims, claim_ids, column="direction"):
+    """The ledger's verdicts (``column``) per rig: one row per (claim, design) of ``claim_ids``
+    tested on the rig variants, one column a rig."""
     t = claims[claims.claim.isin(list(claim_ids))]
-    out = t.pivot_table(index=["claim", "design"], columns="rig", values="verdict",
+    out = t.pivot_table(index=["claim", "design"], columns="rig", values=column,
                         aggfunc="first", sort=False)
     rigs = [r for r in pd.unique(t.rig)]
     out = out[rigs].fillna(DASH)
