@@ -1,93 +1,54 @@
-"""The README's numbers and verdicts are the executed book's and the claims ledger's.
+"""The README's numbers and verdicts are the committed data's.
 
-The chapters glue every number of their prose (``tests/book_reproduces.py`` checks, on a fresh
-execution, that they are still what the code gives); this test checks the README against the
-glued values of the committed notebooks and against ``data/claims.csv``, at the precision the
-README shows them, so that a README number or verdict is tied to the code.
+Its results section is written by ``scripts/readme_results.py`` from the committed studies and
+the claims ledger; this test fails when the README's section is not what that script writes from
+them now (a regenerated study changes the README or this test fails), and checks that the
+sentences say of each quoted claim what its verdicts say, and the settings the README names are
+the code's.
 """
+import importlib.util
 import pathlib
 
 from ehlib.experiments import designs
-from ehlib.report import ledger, paper, tables
+from ehlib.report import ledger
 from ehlib.rig import cam, params
-from tests.claims import glued_values
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
 FLAT = " ".join(README.split())
-CH7, CH8 = (glued_values(s) for s in ("07-second-iteration", "08-conclusions-and-beyond"))
-#: The README's columns: the designs as the book names them.
-DESIGNS = {"paper-selected": "the paper's method, structure chosen from data",
-           "paper": "the paper's design (order 18)", "learning": "the headline design"}
 
 
-def rows_of(header):
-    """The rows of the README table whose header row starts with ``| header |``, as lists."""
-    lines = README.splitlines()
-    start = next(k for k, line in enumerate(lines) if line.startswith(f"| {header} |"))
-    rows = []
-    for line in lines[start:]:
-        if not line.startswith("|"):
-            break
-        rows.append([c.strip() for c in line.strip().strip("|").split("|")])
-    return rows[0], [r for r in rows[2:]]
+def _script():
+    spec = importlib.util.spec_from_file_location("readme_results",
+                                                  ROOT / "scripts" / "readme_results.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
-def pair(a, b):
-    return f"{float(a):.0f} / {float(b):.0f}"
+def test_the_results_section_is_what_the_committed_data_give():
+    script = _script()
+    section = README.split(script.BEGIN, 1)[1].split(script.END, 1)[0].strip("\n")
+    assert section == script.section(), "run scripts/readme_results.py"
 
 
-def stage(key, k):
-    """A cell of the book's Table 1: the nominal in force after stage k, the result in brackets."""
-    text = pair(CH7[f"{key}_t1_{k}_max"], CH7[f"{key}_t1_{k}_rms"])
-    if k:
-        text += (f" (result {pair(CH7[f'{key}_res_{k}_max'], CH7[f'{key}_res_{k}_rms'])}, "
-                 f"{CH7[f'{key}_verdict_{k}']})")
-    return text
-
-
-def test_the_verdict_table_is_the_ledgers():
-    header, rows = rows_of("claim")
-    assert header[1:] == list(DESIGNS.values())
-    expected = tables.verdict_matrix(ledger.load(), DESIGNS)
-    assert [r[0] for r in rows] == list(expected.index)
-    for row in rows:
-        assert row[1:] == list(expected.loc[row[0]]), row[0]
-
-
-def test_table_1_is_the_books():
-    header, rows = rows_of("stage")
-    assert header == ["stage", "paper", *DESIGNS.values()]
-    papers = [("nominal 11.4", "nominal"), ("after 1st", "1st"), ("after 2nd", "2nd")]
-    keys = {"paper-selected": "selected", "paper": "paper", "learning": "headline"}
-    assert [r[0] for r in rows] == [tables.stage_label(s) for s in
-                                    ("nominal", "iteration 1", "iteration 2")]
-    for k, row in enumerate(rows):
-        case = papers[k][0]
-        assert row[1] == pair(paper.value("max_error", case), paper.value("rms_error", case))
-        assert row[2:] == [stage(keys[d], k) for d in DESIGNS], row[0]
-
-
-def test_the_summary_in_words_is_the_books():
-    expected = (f"after two iterations its median RMS error is {CH8['con_two_pct']:.0f}% of the "
-                f"baseline's (the paper: {CH8['paper_two_pct']:.0f}%)")
-    assert expected in FLAT
-    assert f"its median error is {CH8['con_learn_pct']:.0f}% of the baseline's" in FLAT
-    assert f"is {CH8['con_two_pct']:.0f}% of the baseline's (the paper: " in FLAT
-    assert f"over {CH8['n_seeds']:.0f} seeds" in FLAT
-
-
-def test_every_verdict_in_the_readmes_words_is_the_ledgers():
-    """The sentences say of each claim what its verdict says (the clause of
-    :data:`ehlib.report.ledger.SAID` the ledger's verdict chooses), the verdict in italics after it: a
-    regenerated ledger whose verdict changes fails here until the sentence is rewritten."""
+def test_every_quoted_verdict_is_the_ledgers_with_its_size():
+    """The summary quotes each clause of :data:`ehlib.report.ledger.SUMMARY` as the ledger's
+    direction chooses it, with the size in the same brackets: a regenerated ledger whose verdict
+    changes fails here until the sentence is rewritten."""
     claims = ledger.load()
-    for name in ledger.SAID:
-        clause = ledger.said(claims, name)
+    for name in ("out_two", "in_two", "mod_two", "learn_two"):
+        clause = ledger.said(claims, name, mark="")
         assert clause in FLAT, f"the README should say: {clause}"
-    for word in ("reproduce ", "reproduces", "reproduce:"):
-        paragraph = FLAT[FLAT.index("In words, each claim"):FLAT.index("Table 1 on the simulated")]
-        assert word not in paragraph, f"a typed judgement ({word.strip()!r}) in the summary"
+    paragraph = FLAT[FLAT.index("Does the paper reproduce?"):FLAT.index("How each claim is judged")]
+    for word in ("reproduces", "reproduced"):
+        assert word not in paragraph, f"a typed judgement ({word!r}) in the answer"
+
+
+def test_the_modified_method_is_named_with_what_it_changes():
+    for change in designs.MODIFIED:
+        assert change in FLAT
+    assert "not the paper's design" in FLAT
 
 
 def test_the_settings_named_in_the_readme_are_the_codes():
@@ -95,7 +56,6 @@ def test_the_settings_named_in_the_readme_are_the_codes():
     assert f"{cam.N_DEFAULT} points a revolution at {1 / p['sample_time'] / 1e3:.0f} kHz" in FLAT
     assert f"{cam.AMPLITUDES_MM[-1]} mm reference" in FLAT
     assert f"RK4 at {p['substeps'] / p['sample_time'] / 1e3:.0f} kHz" in FLAT
-    s = designs.design("paper").scalings
+    s = designs.design("paper-input").scalings
     assert f"scalings {100 * min(s):.0f}-{100 * max(s):.0f}%" in FLAT
-    assert "four named rig variants" in FLAT and len(params.rig_variants()) == 4
-    assert f"cam harmonics 0-{designs.design('learning').band}" in FLAT
+    assert "--design paper-input" in FLAT and "--design modified-structure" in FLAT

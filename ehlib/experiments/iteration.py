@@ -50,6 +50,13 @@ class PerturbationData:
         sl = slice(first * self.period, last * self.period)
         return self.delta_in[sl], self.delta_x[sl]
 
+    def nominal_evaluation(self, reference):
+        """The nominal as it was measured in this experiment, before the excitation: the periods
+        ``x_nom`` was averaged over, as an :class:`ehlib.core.evaluation.Evaluation` of the error
+        ``reference - x_am`` (the fresh measurement an iteration's result is judged against)."""
+        return Evaluation(error=np.asarray(reference, float)[None, :] - self.nominal_output,
+                          input=self.in_nom, output=self.x_nom)
+
     def x_nom_standard_error(self):
         """RMS over the period of the standard error of x_nom (m), by batch means
         (:func:`ehlib.core.evaluation.batch_standard_error`); NaN when x_nom was given, not measured."""
@@ -241,9 +248,7 @@ class Iteration:
         same input is measured again."""
         if self.check is not None:
             return self.check
-        y = self.data.nominal_output
-        return Evaluation(error=self.reference[None, :] - y, input=self.data.in_nom,
-                          output=self.data.x_nom)
+        return self.data.nominal_evaluation(self.reference)
 
     @property
     def best(self):

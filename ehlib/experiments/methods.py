@@ -72,19 +72,25 @@ class ScaledRun:
 
 
 def run_scaled(rig, iteration, scaling, cycles=150, average=10, settle_cycles=5):
-    """Run the iteration's repetitive controller and feedforward on the rig for one scaling s.
+    """:func:`run_scaled_on` with the iteration's controller, perturbation data and reference."""
+    return run_scaled_on(rig, iteration.controller, iteration.data, iteration.reference, scaling,
+                         cycles=cycles, average=average, settle_cycles=settle_cycles)
 
-    The feedforward comes from the offline simulation of the controller on its model
-    (:func:`ehlib.core.repetitive.feedforward`); when that simulation has not converged the
-    feedforward is not a steady state of the design and the run is not made. Otherwise the rig is
-    brought to the periodic steady state of the nominal input, then the feedforward and the online
-    repetitive controller are switched on for ``cycles`` periods. A run that drives the rig out of
-    its range is recorded with its reason, never raised.
+
+def run_scaled_on(rig, controller, data, reference, scaling, cycles=150, average=10,
+                  settle_cycles=5):
+    """Run a repetitive controller and its feedforward on the rig for one scaling s.
+
+    The perturbed reference is ``s (reference - data.x_nom)``; the feedforward comes from the
+    offline simulation of ``controller`` on its model (:func:`ehlib.core.repetitive.feedforward`);
+    when that simulation has not converged the feedforward is not a steady state of the design
+    and the run is not made. Otherwise the rig is brought to the periodic steady state of the
+    nominal input ``data.in_nom``, then the feedforward and the online repetitive controller are
+    switched on for ``cycles`` periods. A run that drives the rig out of its range is recorded
+    with its reason, never raised.
     """
-    data = iteration.data
-    r_delta = scaling * (iteration.reference - data.x_nom)
-    ff, ff_run = repetitive.feedforward(iteration.controller.model, r_delta,
-                                        controller=iteration.controller)
+    r_delta = scaling * (reference - data.x_nom)
+    ff, ff_run = repetitive.feedforward(controller.model, r_delta, controller=controller)
     common = dict(scaling=float(scaling), r_delta=r_delta, feedforward=ff,
                   simulated_output=ff_run.output[-1].copy(),
                   simulated_metrics=repetitive.tracking_metrics(ff_run.error, 1),
@@ -96,15 +102,14 @@ def run_scaled(rig, iteration, scaling, cycles=150, average=10, settle_cycles=5)
     rig.advance(np.tile(data.in_nom, settle_cycles))
     plant = repetitive.rig_deviation_plant(rig, data.in_nom, data.x_nom)
     try:
-        loop = repetitive.run_repetitive(plant, iteration.controller, r_delta, cycles,
-                                         feedforward=ff)
+        loop = repetitive.run_repetitive(plant, controller, r_delta, cycles, feedforward=ff)
     except RIG_FAULTS as exc:
         # the loop drove the rig out of its range: the design works on the model, not on the rig
         return ScaledRun(**common, loop=None, perturbed_metrics=nan_metrics(), evaluation=None,
                          failure=str(exc))
     tail = slice(cycles - average, cycles)
     x_am = data.x_nom + loop.output[tail]
-    evaluation = Evaluation(error=iteration.reference - x_am,
+    evaluation = Evaluation(error=reference - x_am,
                             input=data.in_nom + loop.input[tail].mean(axis=0),
                             output=x_am.mean(axis=0))
     return ScaledRun(**common, loop=loop,

@@ -161,6 +161,16 @@ class Reproduction:
         return pd.DataFrame(rows)
 
 
+def iteration_seeds(seed, iterations=2):
+    """The seed of each iteration of :func:`reproduce` of ``seed`` (a list of
+    ``numpy.random.SeedSequence``; :func:`ehlib.experiments.iteration.run_iteration` draws the
+    rig's, the excitation's and the validation run's from each): disjoint from the baseline's
+    own draws of the same seed."""
+    if int(iterations) != iterations or iterations < 0:
+        raise ValueError(f"iterations: must be an integer >= 0, got {iterations}")
+    return child_seeds(seed, 3)[2].spawn(int(iterations))
+
+
 def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=True,
               progress=None, variant=None, **overrides):
     """Baseline and ``iterations`` successive iterations (Sections 3, 6, 7); a :class:`Reproduction`.
@@ -180,7 +190,7 @@ def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=T
     params = resolve_parameters(params, variant)
     # The baseline is Section 3's run of the same seed, on all three profiles (so that every
     # chapter shows one baseline per seed); the iterations draw from seeds disjoint from its own.
-    it_seeds = child_seeds(seed, 3)[2].spawn(int(iterations))
+    it_seeds = iteration_seeds(seed, iterations)
     baseline = run_baseline(seed=seed, params=params)
     case = baseline.case(11.4)
     nominal = NominalInForce("nominal", case.in_nom, case.evaluation)

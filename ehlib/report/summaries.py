@@ -6,7 +6,9 @@
   paper's) and :func:`verdict_said` (an iteration's verdict as Table 1 says it);
 * the map of the paper's fixed-order design -- :func:`map_summary`, :func:`map_effects`;
 * the learning band -- :func:`band_per_seed`, :func:`band_summary`;
-* Table 1 under other BLAS kernels -- :func:`fp_spread_summary`.
+* Table 1 under other BLAS kernels -- :func:`fp_spread_summary`;
+* the paper's diagnosis -- :func:`diagnosis_summary`; the valid radii of Figure 3 --
+  :func:`valid_radii`.
 """
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ import pandas as pd
 
 from ..files import csv_tables
 from ..studies.kinds import ITERATIONS
-from . import paper
+from . import ledger, paper
 from .ledger import median_interval
 from .prose import count
 from .tables import DASH, stage_label
@@ -272,3 +274,139 @@ def diagnosis_summary(study):
         row["se_b_rel_median"] = float(first["se_b_rel_median"].median())
         rows.append(row)
     return pd.DataFrame(rows, columns=list(DIAGNOSIS_COLUMNS))
+
+
+def valid_radii(study, design):
+    """The valid radii R1, R2 of the paper's Figure 3, estimated from the scaling study of
+    Figure 9, one row per iteration of ``design`` in ``study`` (a seed study's rows), over its
+    seeds: the size (RMS over the period, µm) of the largest scaled perturbed reference
+    s (r - x_nom) whose result on the rig still tracks the full reference better than the
+    nominal it perturbs (its full-reference RMS below the nominal's measured afresh,
+    ``check_rms_um``): ``radius_median`` and the seeds' range ``radius_low``, ``radius_high``
+    (0 where no scaling helped), the same for the best scaling's perturbation (``best_*``), and
+    the size of the whole gap r - x_nom (``gap_median``). Rows where no scaling ran count 0."""
+    g = study[(study.design == design) & (study.stage != "nominal")]
+    if g.empty:
+        raise ValueError(f"study: no iteration rows of {design!r}")
+    cols = sorted((int(c[5:-3]), c) for c in g.columns if c.startswith("rms_s") and c.endswith("_um"))
+    if not cols:
+        raise ValueError("study: no rms_sNN_um columns (each scaling's RMS)")
+    rows = []
+    for stage, t in g.groupby("stage", sort=True):
+        rms = t[[c for _, c in cols]].to_numpy(float)
+        s = np.array([p for p, _ in cols]) / 100
+        helped = rms < t.check_rms_um.to_numpy(float)[:, None]       # NaN compares False
+        largest = np.where(helped, s[None, :], 0.0).max(axis=1)
+        filled = np.where(np.isnan(rms), np.inf, rms)
+        best = np.where(np.isfinite(filled.min(axis=1)), s[filled.argmin(axis=1)], 0.0)
+        gap = t.gap_rms_um.to_numpy(float)
+        radius, best_size = largest * gap, best * gap
+        rows.append({"stage": stage, "seeds": len(t), "gap_median": float(np.nanmedian(gap)),
+                     "radius_median": float(np.nanmedian(radius)),
+                     "radius_low": float(np.nanmin(radius)), "radius_high": float(np.nanmax(radius)),
+                     "best_median": float(np.nanmedian(best_size)),
+                     "best_low": float(np.nanmin(best_size)),
+                     "best_high": float(np.nanmax(best_size)),
+                     "largest_scaling_median": float(np.median(largest))})
+    return pd.DataFrame(rows).set_index("stage")
+
+
+def baseline_against_paper(study):
+    """A baseline study's rows (``variant, seed, amplitude_mm, max_error_um, rms_error_um``, one
+    rig) against the paper's six baseline numbers: one row per figure and profile ("max, 9.6
+    mm", ...), the median over the seeds (``ours, median (µm)``), the paper's number and the
+    difference in per cent."""
+    if study.variant.nunique() != 1:
+        raise ValueError(f"study: expected the rows of one rig, got {sorted(set(study.variant))}")
+    rows = {}
+    for figure, column, name in (("max", "max_error_um", "max_error"),
+                                 ("RMS", "rms_error_um", "rms_error")):
+        for a, g in study.groupby("amplitude_mm"):
+            ours = float(g[column].median())
+            theirs = paper.value(name, f"nominal {a:.1f} mm")
+            rows[f"{figure}, {a:.1f} mm"] = {"ours, median (µm)": ours, "the paper (µm)": theirs,
+                                             "difference (%)": 100 * (ours / theirs - 1)}
+    return pd.DataFrame(rows).T
+
+
+#: The diagnosis ladder's rungs as the prose names them, from the rig's exact linearisation down
+#: to the paper's design as written.
+RUNG_WORDS = {"exact": "with the rig's exact linearisation",
+              "noise-free-400": "identified without the rig's noise from 400 revolutions",
+              "noise-free-100": "identified without noise from the paper's 100 revolutions",
+              "as-written": "as written, from 100 revolutions with the rig's noise"}
+
+
+def _improves(row, k):
+    """Whether the k-th iteration's result beat the baseline on the rung ``row``: the interval
+    of its median ratio wholly below 1."""
+    return bool(row[f"it{k}_ci_high"] < 1)
+
+
+def ladder_said(summary):
+    """What the diagnosis ladder (:func:`diagnosis_summary`) says, in words from its numbers:
+    for each rig and scheduling, the median first-iteration ratio on each rung (result over the
+    baseline, RMS) and the rung at which the improvement is lost (the first, going down from the
+    exact model, whose interval reaches 1), or that none improves, or that every one does."""
+    rigs = list(dict.fromkeys(summary.rig))
+    rungs = [r for r in RUNG_WORDS if r in set(summary.rung)]
+    if not rungs or set(summary.rung) - set(RUNG_WORDS):
+        raise ValueError(f"summary: expected the rungs {', '.join(RUNG_WORDS)}, got "
+                         f"{sorted(set(summary.rung))}")
+    parts = []
+    for rig in rigs:
+        for scheduling in dict.fromkeys(summary.scheduling):
+            g = summary[(summary.rig == rig) & (summary.scheduling == scheduling)]
+            g = g.set_index("rung").loc[rungs]
+            medians = ", ".join(f"{g.loc[r, 'it1_ratio_median']:.2f}" for r in rungs)
+            good = [_improves(g.loc[r], 1) for r in rungs]
+            if all(good):
+                where = "every rung improves it"
+            elif not good[0]:
+                where = "not even the exact model improves it"
+            else:
+                lost = rungs[good.index(False)]
+                where = f"the improvement is lost {RUNG_WORDS[lost]}"
+            parts.append(f"on the {rig} rig, {scheduling}-scheduled, the first iteration's result "
+                         f"over the baseline is {medians} (median; {', '.join(rungs)}): {where}")
+    text = "; ".join(parts)
+    return text[0].upper() + text[1:] + "."
+
+
+def answer(claims, ladder, baseline):
+    """The answer to "does the paper reproduce?", in words from the committed studies: the
+    paper's design as written after two iterations under each reading of its scheduling, on the
+    as-built and the paper-matched rig (the ledger's direction and size,
+    :func:`ehlib.report.ledger.said`); the two rigs' baselines against the paper's; where the
+    diagnosis ladder finds the gain lost (:func:`ladder_said`); and what the modified method and
+    the headline design add, named as additions. Plain text (no Markdown marks), for glue."""
+    def said(name, rig="as-built"):
+        return ledger.said(claims, name, mark="", rig=rig)
+
+    def base(rig):
+        b = baseline[(baseline.variant == rig) & (baseline.amplitude_mm == 11.4)]
+        if b.empty:
+            raise ValueError(f"baseline: no 11.4 mm rows of {rig!r}")
+        return f"{b.max_error_um.median():.0f}/{b.rms_error_um.median():.0f} µm"
+
+    two = ledger.CLAIMS["two-iterations-improve"].paper
+    mod = ledger.lookup(claims, "two-iterations-improve", "modified-structure")
+    learn = ledger.lookup(claims, "two-iterations-improve", "learning")
+    seeds = int(claims.seeds.min())
+    return (
+        f"The paper's design as written (order 18 models fitted point by point from 100 "
+        f"revolutions, the controller of eq. 15, its feedforward and scalings), over {seeds} "
+        f"seeds of the simulated rig: on the as-built rig, output-scheduled, "
+        f"{said('out_two')}; input-scheduled, {said('in_two')}. On the rig matched to the "
+        f"paper's baseline, output-scheduled, {said('out_two', 'paper-matched')}; "
+        f"input-scheduled, {said('in_two', 'paper-matched')}. The baselines (max/RMS on the "
+        f"11.4 mm cam, median over the seeds): as built {base('as-built')}, paper-matched "
+        f"{base('paper-matched')}, the paper's "
+        f"{paper.value('max_error', 'nominal 11.4')}/{paper.value('rms_error', 'nominal 11.4')} "
+        f"µm. Where the gain is lost (the diagnosis ladder): {ladder_said(ladder)} Beyond the "
+        f"paper, as additions: a modified method that chooses its models' structure from data "
+        f"by a criterion the paper does not have (modified-structure): {said('mod_two')}, a "
+        f"median of {100 * mod['median']:.0f}% of the baseline's RMS error (the paper's two "
+        f"iterations: {100 * two:.0f}%); and the headline design, which learns from the "
+        f"measured error with the periodic model as its direction: {said('learn_two')}, "
+        f"{100 * learn['median']:.0f}%.")

@@ -21,7 +21,8 @@ TOPICS = {
     "iterations": ("iteration_result", "result_title", "full_reference_errors",
                    "full_reference_errors_by_design", "scaling_rms", "error_by_iteration",
                    "learning_result", "learning_curve", "reproduction_figures",),
-    "study_figures": ("order_map", "band_tradeoff",),
+    "study_figures": ("order_map", "band_tradeoff", "claims_matrix", "diagnosis_ladder", "DIRECTION_COLOURS",
+                      "SIZE_MARKS",),
     "machine": ("coefficients_against_truth", "identification_error_grid",
                 "convergence_against_prediction", "closed_loop_errors", "learning_trials",),
 }

@@ -100,13 +100,14 @@ def full_reference_errors_by_design(reproductions, axes=None):
 
 def scaling_rms(iterations, axes=None, floor=None):
     """Figure 9: RMS error against the scaling of the perturbed reference, from 0% ("do nothing":
-    the nominal input) to the largest scaling tried. Left, the paper's figure: the perturbed
+    the nominal input) to the largest scaling tried. Top, the paper's figure: the perturbed
     error on the rig (markers) and in the simulation on the model (lines); at 0% the rig's is the
     nominal's own revolution-to-revolution variation and the simulation's zero. Below it (the
     second of two ``axes``), the full-reference RMS on the rig with the loop running, at 0% the
     fresh measurement of the nominal, which the result must beat, and the result itself (the
-    best run's input held fixed and measured afresh: what the decision and Table 1 use) as a
-    cross. With one ``axes`` (a single Axes) only the paper's panel is drawn.
+    best run's input held fixed and measured afresh: what the decision and Table 1 use), a cross
+    for the first iteration and a plus for the second (a diamond, a triangle for more). With one
+    ``axes`` (a single Axes) only the paper's panel is drawn.
 
     ``floor`` (m, optional): the non-repeatable RMS error of the rig, drawn as a labelled
     horizontal line (no input can bring the RMS error below it).
@@ -117,6 +118,7 @@ def scaling_rms(iterations, axes=None, floor=None):
         _, axes = figure(2, 1, height=6.0, sharex=True)
     axes = np.atleast_1d(axes)
     markers, lines = ("o", "*", "s", "^"), (":", "--", "-.", "-")
+    results, colours = ("x", "+", "D", "v"), ("tab:red", "tab:blue", "tab:green", "tab:purple")
     for k, it in enumerate(iterations):
         check = it.nominal_check
         # doing nothing: the perturbed error is the nominal's deviation from its own average
@@ -133,8 +135,8 @@ def scaling_rms(iterations, axes=None, floor=None):
             axes[1].plot(s, full, "k" + lines[k % 4] + markers[k % 4], ms=6,
                          label=f"rig, loop running: iteration {it.index}")
             if it.candidate is not None and np.isfinite(it.scaling):
-                axes[1].plot([100 * it.scaling], [it.candidate.metrics["rms"] * UM], "x",
-                             color="tab:red", ms=9, mew=2,
+                axes[1].plot([100 * it.scaling], [it.candidate.metrics["rms"] * UM],
+                             results[k % 4], color=colours[k % 4], ms=10, mew=2, ls="none",
                              label=f"result, input held fixed: iteration {it.index}")
     for k, ax in enumerate(axes):
         if floor is not None:
@@ -199,6 +201,7 @@ def learning_curve(iterations, ax=None, window=5):
     if ax is None:
         _, ax = figure(height=3.8)
     markers, lines = ("o", "*", "s", "^"), (":", "--", "-.", "-")
+    results, colours = ("x", "+", "D", "v"), ("tab:red", "tab:blue", "tab:green", "tab:purple")
     for k, it in enumerate(iterations):
         if it.learning is None:
             continue

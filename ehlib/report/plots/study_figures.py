@@ -96,3 +96,111 @@ def band_tradeoff(summary, chosen=None, spool_limit=1.0, axes=None):
     for ax in axes[2:]:
         ax.set_xlabel("highest cam harmonic learnt $H$")
     return axes
+
+
+#: The colour of each direction verdict in the claims matrix (:func:`claims_matrix`).
+DIRECTION_COLOURS = {"holds": "#1a9850", "holds in part": "#a6d96a",
+                     "no material effect": "#c7c7c7", "undecided": "#fee08b",
+                     "does not hold": "#d73027", "not applicable": "#f4f4f4",
+                     "not testable here": "#ffffff"}
+#: The mark of each size verdict (the paper's value against our seeds' range).
+SIZE_MARKS = {"matches the paper": "=", "above the paper's value": "▲",
+              "below the paper's value": "▼", "not comparable": ""}
+
+
+def claims_matrix(claims, designs, rig="as-built", ax=None):
+    """The claims ledger (:func:`ehlib.report.ledger.read`) as a picture: one row a claim, one
+    column per design of ``designs`` (design -> column name), on ``rig``; each cell coloured by
+    its direction verdict, with our median over the seeds and, where the paper gives one, the
+    paper's value after a size mark (= the paper's value within our seeds' range, ▲ every seed
+    above it, ▼ every seed below it). A blank cell: the claim is not tested for that design."""
+    t = claims[claims.rig == rig]
+    if t.empty:
+        raise ValueError(f"rig: no ledger rows on {rig!r}")
+    rows = [c for c in dict.fromkeys(t.claim) if set(t[t.claim == c].design) & set(designs)]
+    cols = list(designs)
+    if ax is None:
+        _, ax = figure(height=0.3 * len(rows) + 1.2)
+    ax.set_xlim(-0.5, len(cols) - 0.5)
+    ax.set_ylim(len(rows) - 0.5, -0.5)
+    for i, claim in enumerate(rows):
+        for j, design in enumerate(cols):
+            hit = t[(t.claim == claim) & (t.design == design)]
+            if hit.empty:
+                continue
+            r = hit.iloc[0]
+            ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1,
+                                       facecolor=DIRECTION_COLOURS[r.direction],
+                                       edgecolor="white", linewidth=1.5,
+                                       hatch="//" if r.direction == "not testable here" else None))
+            text = _short(r["median"])
+            if np.isfinite(r.paper) and r.direction not in ("not testable here",
+                                                             "not applicable"):
+                text += f" {SIZE_MARKS[r['size']]} {_short(r.paper)}"
+            ax.text(j, i, text, ha="center", va="center", fontsize=MIN_FONT_PT)
+    ax.set_xticks(range(len(cols)), [designs[d] for d in cols])
+    ax.xaxis.tick_top()
+    ax.set_yticks(range(len(rows)), rows)
+    ax.tick_params(length=0)
+    ax.grid(False)
+    for side in ("top", "right", "bottom", "left"):
+        ax.spines[side].set_visible(False)
+    handles = [plt.Rectangle((0, 0), 1, 1, facecolor=c, edgecolor="#999999",
+                             hatch="//" if v == "not testable here" else None)
+               for v, c in DIRECTION_COLOURS.items()]
+    ax.legend(handles, list(DIRECTION_COLOURS), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+              ncol=4, fontsize=MIN_FONT_PT, frameon=False)
+    return ax
+
+
+def _short(v):
+    """A number as the matrix shows it: three significant digits, "-" for no result."""
+    if not np.isfinite(v):
+        return "no result"
+    return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
+
+
+def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=None):
+    """The diagnosis ladder of the paper's design (:func:`ehlib.report.summaries.diagnosis_summary`):
+    one panel per rig, one above the other; along the horizontal axis the rungs, from the rig's
+    exact linearisation to the paper's design as written; for each scheduling convention the
+    median over the seeds of the first and the second iteration's result over the baseline (RMS),
+    with its distribution-free 95% interval; the paper's two values and 1 (no improvement) as
+    lines. A median or an interval end beyond the axis (a result that did not run) is drawn at
+    the top edge."""
+    rigs = list(dict.fromkeys(summary.rig))
+    rungs = list(dict.fromkeys(summary.rung))
+    schedulings = list(dict.fromkeys(summary.scheduling))
+    if axes is None:
+        _, axes = figure(len(rigs), 1, height=2.6 * len(rigs) + 0.8, sharex=True, squeeze=False)
+        axes = axes[:, 0]
+    top = 1.6
+    marks = {1: "o", 2: "s"}
+    colours = {s: c for s, c in zip(schedulings, ("#1f77b4", "#d62728", "#2ca02c"))}
+    width = 0.32
+    for ax, rig in zip(axes, rigs):
+        g = summary[summary.rig == rig].set_index(["rung", "scheduling"])
+        for a, scheduling in enumerate(schedulings):
+            for b, k in enumerate((1, 2)):
+                x = np.arange(len(rungs)) + (a - 0.5) * width + (b - 0.5) * width / 2
+                m = np.array([g.loc[(r, scheduling), f"it{k}_ratio_median"] for r in rungs])
+                lo = np.array([g.loc[(r, scheduling), f"it{k}_ci_low"] for r in rungs])
+                hi = np.array([g.loc[(r, scheduling), f"it{k}_ci_high"] for r in rungs])
+                m, lo, hi = (np.minimum(v, top) for v in (m, lo, hi))
+                ax.errorbar(x, m, yerr=[m - lo, hi - m], fmt=marks[k], color=colours[scheduling],
+                            markerfacecolor="white" if k == 2 else colours[scheduling],
+                            capsize=2, linewidth=1,
+                            label=f"{scheduling}-scheduled, iteration {k}")
+        ax.axhline(1.0, color="black", linewidth=0.8)
+        ax.axhline(paper_first, color="grey", linestyle="--", linewidth=0.8)
+        ax.axhline(paper_second, color="grey", linestyle=":", linewidth=0.8)
+        ax.text(len(rungs) - 0.45, paper_first, "paper, 1st", va="bottom", ha="right",
+                fontsize=MIN_FONT_PT, color="grey")
+        ax.text(len(rungs) - 0.45, paper_second, "paper, 2nd", va="bottom", ha="right",
+                fontsize=MIN_FONT_PT, color="grey")
+        ax.set_ylim(0, top * 1.02)
+        ax.set_ylabel(f"result / baseline\n(RMS), {rig}")
+    axes[-1].set_xticks(range(len(rungs)), rungs)
+    axes[-1].set_xlabel("the model the design is built on")
+    legend_above(axes[0], ncol=2)
+    return axes

@@ -1,0 +1,102 @@
+"""The code a reader sees teaches how a result is made: every name a visible cell uses is defined
+where the reader can see it (in a visible cell, or by an import), and no visible line is cut at
+the page's right edge.
+
+A cell is *removed* when its tags include ``remove-cell`` or ``remove-input`` (the book shows
+neither its code nor, for ``remove-cell``, its output); ``hide-input`` cells are visible (one
+click opens them). Python builtins and IPython's display names need no definition.
+"""
+import ast
+import builtins
+import json
+import pathlib
+
+import pytest
+
+from tests.reexecute import NOTEBOOKS
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+#: The widest visible code line, in characters (the book's code column shows 88 at 1280 px).
+WIDEST = 88
+REMOVED = {"remove-cell", "remove-input"}
+KNOWN = set(dir(builtins)) | {"display", "get_ipython", "In", "Out"}
+
+
+def _cells(path):
+    nb = json.loads((ROOT / path).read_text(encoding="utf-8"))
+    for k, cell in enumerate(nb["cells"]):
+        if cell["cell_type"] == "code":
+            source = "".join(cell["source"])
+            removed = bool(REMOVED & set(cell.get("metadata", {}).get("tags", [])))
+            yield k, source, removed
+
+
+def _defined(tree):
+    """Names a cell binds: assignments, imports, functions, classes, loop and with targets."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and isinstance(node.ctx, (ast.Store, ast.Del)):
+            out.add(node.id)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            out |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            out.add(node.name)
+        elif isinstance(node, ast.arg):
+            out.add(node.arg)
+        elif isinstance(node, ast.ExceptHandler) and node.name:
+            out.add(node.name)
+    return out
+
+
+def _used(tree):
+    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+
+
+def _parse(source):
+    # IPython magics and shell escapes are not Python
+    lines = [line for line in source.splitlines() if not line.lstrip().startswith(("%", "!"))]
+    return ast.parse("\n".join(lines))
+
+
+def hidden_names(path):
+    """``(cell, name)`` for each name a visible cell uses that only a removed cell defines."""
+    seen_visible, seen_removed, out = set(), set(), []
+    for k, source, removed in _cells(path):
+        tree = _parse(source)
+        if removed:
+            seen_removed |= _defined(tree)
+            continue
+        mine = _defined(tree)
+        for name in sorted(_used(tree) - mine - seen_visible - KNOWN):
+            if name in seen_removed:
+                out.append((k, name))
+        seen_visible |= mine
+    return out
+
+
+def long_lines(path):
+    """``(cell, line)`` for each visible code line wider than :data:`WIDEST`."""
+    return [(k, line) for k, source, removed in _cells(path) if not removed
+            for line in source.splitlines() if len(line) > WIDEST]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
+def test_no_visible_cell_uses_a_name_defined_only_in_a_removed_cell(path):
+    assert not hidden_names(path), hidden_names(path)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
+def test_no_visible_code_line_is_wider_than_the_page(path):
+    assert not long_lines(path), long_lines(path)
+
+
+def test_the_checks_catch_what_they_say(tmp_path):
+    nb = {"cells": [
+        {"cell_type": "code", "source": "import numpy as np\nx = np.ones(3)",
+         "metadata": {"tags": ["remove-cell"]}},
+        {"cell_type": "code", "source": "y = 2\nprint(x + y, len('a'))\n" + "z = 1" + " " * 90,
+         "metadata": {}}]}
+    path = tmp_path / "nb.ipynb"
+    path.write_text(json.dumps(nb))
+    assert hidden_names(path) == [(1, "x")]
+    assert len(long_lines(path)) == 1
