@@ -100,3 +100,19 @@ def test_the_checks_catch_what_they_say(tmp_path):
     path.write_text(json.dumps(nb))
     assert hidden_names(path) == [(1, "x")]
     assert len(long_lines(path)) == 1
+
+
+def _glued_texts(path):
+    from tests import claims
+
+    glue, _ = claims.claims(json.loads((ROOT / path).read_text(encoding="utf-8")))
+    return glue
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
+def test_no_glued_text_carries_raw_markdown(path):
+    """Glued text is shown as it is: a Markdown mark inside it (``*holds*``) reaches the page
+    as raw asterisks."""
+    raw = {name: text for name, text in _glued_texts(path).items()
+           if isinstance(text, str) and ("*" in text or "`" in text)}
+    assert not raw, raw

@@ -28,6 +28,8 @@ claim and design (and rig variant), over the seeds of the studies:
   - ``does not hold``: the whole interval lies on the other side, beyond the margin;
   - ``undecided``: the interval reaches across (or into the margin about) the threshold;
 
+* ``seeds_to_decide``, for an undecided row, about how many seeds would decide it
+  (:func:`seeds_to_decide`; infinite: more than it tries), NaN for the others;
 * ``size`` (:func:`size`): the paper's number is one run on hardware, so it is compared with our
   single runs, not with our median: ``matches the paper`` when it lies within the range of the
   per-seed values (with 20 seeds, a 90% prediction interval for one more run), ``above the
@@ -75,7 +77,7 @@ SIZES = ("matches the paper", "above the paper's value", "below the paper's valu
 #: The ledger's columns, in order.
 COLUMNS = ("claim", "design", "rig", "criterion", "seeds", "holds", "median", "ci_low", "ci_high",
            "coverage", "boot_low", "boot_high", "seed_min", "seed_max", "direction", "size",
-           "paper", "revision", "evidence")
+           "seeds_to_decide", "paper", "revision", "evidence")
 #: The criteria file's columns, in order.
 CRITERIA_COLUMNS = ("claim", "revision", "date", "statement", "source", "quantity", "side",
                     "threshold", "margin", "equivalence", "paper", "premise", "testable",
@@ -248,9 +250,11 @@ def _best_scaling_distance(rows):
     out = []
     for st in ("iteration 1", "iteration 2"):
         t = _scaling_rms(rows, st)
-        best = t.idxmin(axis=1, skipna=True) if t.notna().any(axis=None) else t.iloc[:, 0]
-        best = best.where(t.notna().any(axis=1))
-        out.append((best.astype(float) - 50).abs())
+        values = t.to_numpy(float)
+        ran = ~np.isnan(values).all(axis=1)
+        best = np.array(t.columns, float)[np.argmin(np.where(np.isnan(values), np.inf, values),
+                                                    axis=1)]
+        out.append(pd.Series(np.where(ran, np.abs(best - 50), np.nan), index=t.index))
     return pd.concat(out, axis=1).max(axis=1, skipna=False)
 
 
@@ -585,7 +589,8 @@ def seeds_to_decide(q, claim, level=LEVEL, largest=5120):
     n = 20
     while n <= largest:
         half = z * 0.5 / math.sqrt(n)
-        lo, hi = np.quantile(q, [max(0.0, 0.5 - half), min(1.0, 0.5 + half)], method="linear")
+        lo = np.quantile(q, max(0.0, 0.5 - half), method="lower")
+        hi = np.quantile(q, min(1.0, 0.5 + half), method="higher")
         d = direction(lo, hi, 0, 1, c.side, c.threshold, c.margin, c.equivalence)
         if d != "undecided":
             return n
@@ -604,12 +609,16 @@ def row(claim, design, rig, q, evidence, rows=None):
     share = premise_share(c, rows) if c.premise else None
     d = direction(low, high, holds, q.size, c.side, c.threshold, c.margin, c.equivalence,
                   c.untestable, share)
+    decide = float("nan")
+    if d == "undecided":
+        n = seeds_to_decide(q.to_numpy(), c)
+        decide = float("inf") if n is None else float(n)
     return {"claim": c.id, "design": design, "rig": rig, "criterion": c.criterion,
             "seeds": int(q.size), "holds": holds, "median": float(np.median(q)),
             "ci_low": low, "ci_high": high, "coverage": coverage,
             "boot_low": boot_low, "boot_high": boot_high,
             "seed_min": float(q.min()), "seed_max": float(q.max()),
-            "direction": d, "size": size(q.to_numpy(), c.paper, d),
+            "direction": d, "size": size(q.to_numpy(), c.paper, d), "seeds_to_decide": decide,
             "paper": c.paper, "revision": c.revision, "evidence": evidence}
 
 
@@ -717,6 +726,11 @@ def size_said(r, mark="*"):
     if r["size"] == "not comparable":
         return ""
     digits = 0 if abs(r.paper) >= 10 or r.paper == 0 and r.seed_max >= 10 else 2
+    ends = [v for v in (r.seed_min, r.seed_max, r.paper) if math.isfinite(v)]
+    if all(float(v).is_integer() for v in ends):
+        digits = 0                             # points, counts: whole numbers
+    while digits < 6 and len({round(v, digits) for v in ends}) < len(set(ends)):
+        digits += 1                            # the digits that tell the numbers apart
     f = lambda v: f"{v:.{digits}f}" if math.isfinite(v) else ("no result" if v > 0 else "-inf")  # noqa: E731
     return (f"size: {mark}{r['size']}{mark} (the paper {f(r.paper)}; ours {f(r.seed_min)} to "
             f"{f(r.seed_max)} over {int(r.seeds)} seeds)")
@@ -835,13 +849,21 @@ def said(table, name, mark="*", rig="as-built", with_size=True):
     says it, the verdict in brackets after it, wrapped in ``mark``
     (:func:`ehlib.report.prose.claim_said`), and with ``with_size`` its size verdict
     (:func:`size_said`) in the same brackets: a direction that holds is never said alone where
-    the effect is smaller than the paper's."""
+    the effect is smaller than the paper's. An undecided row says about how many seeds would
+    decide it (``seeds_to_decide``)."""
     if name not in SAID:
         raise ValueError(f"name: expected one of {', '.join(SAID)}, got {name!r}")
     claim, design, holds, fails, undecided = SAID[name]
     r = lookup(table, claim, design, rig)
+    extra = size_said(r, mark) if with_size else ""
+    if r.direction == "undecided":
+        n = r.seeds_to_decide
+        more = (f"about {n:.0f} seeds would decide it" if math.isfinite(n)
+                else "more seeds would not decide it: its median lies on the threshold or "
+                     "within its margin")
+        extra = f"{more}; {extra}" if extra else more
     return claim_said(r.direction, holds, fails, undecided, k=int(r.holds), n=int(r.seeds),
-                      mark=mark, size=size_said(r, mark) if with_size else "")
+                      mark=mark, size=extra)
 
 
 #: Significant digits of the stored numbers: more than the page shows, fewer than the last
