@@ -32,7 +32,8 @@ from ..core.ident import PeriodicARXModel
 from ..core.learning import harmonic_basis
 from ..core.nominal import Nominal, periodic_mean
 from ..core.stability import MARGIN, check_model
-from ..core.structure_by_prediction import choose_by_prediction
+from ..core.instrumental import fit_periodic_iv
+from ..core.structure_by_prediction import METHODS, choose_by_prediction
 from ..deploy import export as exporting
 from ..files import logs, model_files
 from ..files.controller_files import StoredController, save_controller
@@ -135,7 +136,7 @@ class Fitted:
 
 
 def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=None, units=None,
-        lti=False, max_order=6, max_delay=5):
+        lti=False, max_order=6, max_delay=5, method="ls", bounds=None, allow_outliers=False):
     """Fit eq. (13) to a log about its nominal and save the model (``python -m ehlib fit``).
 
     Parameters
@@ -166,6 +167,16 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
         The time-invariant model of eq. (11) instead (order and delay given).
     max_order, max_delay : int, optional
         The largest candidates of ``"auto"`` (6 and 5).
+    method : {"ls", "iv"}, optional
+        Least squares of eq. (13) (default) or instrumental variables, which sensor noise does
+        not bias (:mod:`ehlib.core.instrumental`), for the fit and for ``"auto"``'s candidates.
+    bounds : tuple of float, optional
+        ``(lower, upper)``: the machine's input limits; a log whose commands reach or pass them
+        is warned about (:func:`ehlib.files.logs.saturation`), as is one whose commands sit at
+        their extremes without them.
+    allow_outliers : bool, optional
+        Read a log with an isolated output sample far off its nominal, with a warning naming
+        its line (default False: refused).
 
     Returns
     -------
@@ -185,8 +196,13 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
     delay = delay if delay == "auto" else integer("delay", delay, low=0)
     if dt is not None:
         number("dt", dt, low=0, low_open=True)
-    u, y = logs.read_log(csv, period)
-    n, source = _nominal(nominal, period, u, y)
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
+    if method == "iv" and lti:
+        raise ValueError("method: iv fits the periodic model; use least squares with --lti")
+    u, y = logs.read_log(csv, period, allow_outliers=allow_outliers)
+    logs.warn_saturation(csv, u, bounds)
+    n, source = _nominal(nominal, period, u, y, log=csv)
     du, dy = n.deviations(u, y)
     choice = None
     if auto:
@@ -195,17 +211,18 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
         delays = range(1, integer("max_delay", max_delay, low=1) + 1) if delay == "auto" \
             else [delay]
         if nominal == "mean":              # each fold about its own training periods' mean
-            choice = choose_by_prediction(u, y, period, orders, delays, nb=nb, window=window)
+            choice = choose_by_prediction(u, y, period, orders, delays, nb=nb, window=window,
+                                          method=method)
         else:
             choice = choose_by_prediction(du, dy, period, orders, delays, nb=nb, window=window,
-                                      estimate_nominal=False)
+                                          estimate_nominal=False, method=method)
         order, delay, nb = choice.order, choice.delay, choice.nb
     model = fit_data(du, dy, period, order, delay, nb=nb, window=window, periodic=not lti,
-                          source=csv)
+                     source=csv, method=method)
     model = dataclasses.replace(model, dt=None if dt is None else float(dt),
                                 units=None if units is None else tuple(units))
     fitted_on = {"log": pathlib.Path(csv).name, "samples": int(u.size), "period": period,
-                 "nominal": source, "command": "python -m ehlib fit"}
+                 "nominal": source, "command": "python -m ehlib fit", "method": method}
     if choice is not None:
         rows = choice.table.round(4).to_dict(orient="records")
         fitted_on["structure"] = {"rule": choice.rule, "table": [
@@ -615,8 +632,11 @@ def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
                     source=path)
 
 
-def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, source="data"):
-    """:func:`fit_log` on data already read (``source`` names them in the errors)."""
+def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, source="data",
+             method="ls"):
+    """:func:`fit_log` on data already read (``source`` names them in the errors); ``method``
+    ``"iv"`` fits the periodic model by instrumental variables
+    (:func:`ehlib.core.instrumental.fit_periodic_iv`)."""
     period = integer("period", period, low=1)
     order, delay = integer("order", order, low=0), integer("delay", delay, low=0)
     nb = order if nb is None else integer("nb", nb, low=0)
@@ -627,6 +647,8 @@ def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, sourc
                        f"{need} parameters (order {order}, nb {nb}, window {window}); log "
                        f"more periods or lower the order")
     try:
+        if periodic and method == "iv":
+            return fit_periodic_iv(u, y, period, order, nb, delay, window=window)
         if periodic:
             return ident.fit_periodic_arx(u, y, period=period, na=order, nb=nb, delay=delay,
                                           window=window)

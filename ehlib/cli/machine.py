@@ -70,6 +70,15 @@ def _arguments(name, p):
         p.add_argument("--max-order", type=int, default=6, help="largest order auto tries (6)")
         p.add_argument("--max-delay", type=int, default=5, help="largest delay auto tries (5)")
         p.add_argument("--lti", action="store_true", help="a time-invariant model (eq. 11) instead")
+        p.add_argument("--method", choices=("ls", "iv"), default="ls",
+                       help="least squares (ls, eq. 13, default) or instrumental variables (iv: "
+                            "not biased by sensor noise)")
+        p.add_argument("--bounds", type=bounds, default=None,
+                       help="LO,HI: the machine's input limits (a log whose commands reach them "
+                            "is warned about)")
+        p.add_argument("--allow-outliers", action="store_true",
+                       help="read a log with an isolated output sample far off its nominal "
+                            "(warned, with its line) instead of refusing it")
         p.add_argument("--out", required=True, help="the model file to write (JSON)")
     elif name == "validate":
         p.add_argument("model", help="a model file written by `fit`")
@@ -129,7 +138,9 @@ def _arguments(name, p):
 def _fit(args):
     done = commands.fit(args.csv, args.period, args.order, args.delay, args.out, nb=args.nb,
                         window=args.window, nominal=args.nominal, dt=args.dt, units=args.units,
-                        lti=args.lti, max_order=args.max_order, max_delay=args.max_delay)
+                        lti=args.lti, max_order=args.max_order, max_delay=args.max_delay,
+                        method=args.method, bounds=args.bounds,
+                        allow_outliers=args.allow_outliers)
     model, N = done.model, args.period
     print(f"log: {args.csv}, {done.samples} samples, {done.samples // N} periods of {N}")
     print(f"nominal subtracted: {done.nominal_source}")

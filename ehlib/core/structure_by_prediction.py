@@ -23,13 +23,15 @@ every parameter added.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 from .checks import integer
-from .ident import PeriodicARXModel, regressors
+from .ident import PeriodicARXModel, PoorExcitationWarning, regressors
+from .instrumental import fit_periodic_iv
 from .nominal import periodic_mean
 from .validation import fit_percent, free_run
 
@@ -38,18 +40,22 @@ FOLDS = 5
 #: The candidates of ``auto``: orders of A (and of B unless given) and delays, in samples.
 ORDERS = tuple(range(1, 7))
 DELAYS = tuple(range(1, 6))
+#: How each candidate is fitted: least squares of eq. (13), or instrumental variables
+#: (:mod:`ehlib.core.instrumental`), which sensor noise does not bias.
+METHODS = ("ls", "iv")
 #: A block's fit below this (an error twice the signal's spread) counts as a free run that
 #: diverged: the candidate's figures are -inf.
 DIVERGED = -100.0
 
 
-def rule(folds=FOLDS, estimate_nominal=True):
+def rule(folds=FOLDS, estimate_nominal=True, method="ls"):
     """What the rule says (module docstring), as the command line prints it."""
     folds = integer("folds", folds, low=2)
     about = "about the periodic mean of the other blocks" if estimate_nominal else \
         "about the nominal given"
+    how = "" if method == "ls" else " by instrumental variables"
     return (f"{folds}-fold cross-validation over consecutive blocks of periods: each candidate "
-            f"fitted without a block ({about}) and run free over it; chosen: the fewest "
+            f"fitted{how} without a block ({about}) and run free over it; chosen: the fewest "
             f"parameters (between equals the higher fit) whose mean free-run fit is within one "
             f"standard error of the best")
 
@@ -77,7 +83,7 @@ def _blocks(periods, folds):
     return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
 
-def fit_without(u, y, period, na, nb, delay, held, window=0):
+def fit_without(u, y, period, na, nb, delay, held, window=0, method="ls"):
     """Eq. (13) fitted on every sample of ``(u, y)`` except those ``held`` out (a boolean mask):
     each point's least squares over its equations outside the mask (the regressors may reach
     into it: they are measured samples); ``window`` pools the points j - w .. j + w as
@@ -93,6 +99,10 @@ def fit_without(u, y, period, na, nb, delay, held, window=0):
         The samples left out of the fit.
     window : int, optional
         Half-width of the pooled points (default 0: eq. 13).
+    method : {"ls", "iv"}, optional
+        Least squares (default) or instrumental variables
+        (:func:`ehlib.core.instrumental.fit_periodic_iv`, its instruments made over the whole
+        input).
 
     Returns
     -------
@@ -117,7 +127,16 @@ def fit_without(u, y, period, na, nb, delay, held, window=0):
     held = np.asarray(held)
     if held.dtype != bool or held.shape != y.shape:
         raise ValueError(f"held: expected a boolean mask of {y.size} samples")
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     cycles, n_par = y.size // period, na + nb + 1
+    if method == "iv":
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", PoorExcitationWarning)
+                return fit_periodic_iv(u, y, period, na, nb, delay, window=window, held=held)
+        except ValueError:                          # too few equations for a point
+            return None
     phi, lag = regressors(u, y, na, nb, delay)
     use = (np.arange(y.size) >= lag) & ~held
     phi = np.where(use[:, None], phi, 0.0).reshape(cycles, period, n_par).transpose(1, 0, 2)
@@ -141,7 +160,7 @@ def fit_without(u, y, period, na, nb, delay, held, window=0):
 
 
 def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, window=0,
-                         folds=FOLDS, estimate_nominal=True):
+                         folds=FOLDS, estimate_nominal=True, method="ls"):
     """The structure of eq. (13) for the log ``(u, y)`` by the rule of the module docstring.
 
     Parameters
@@ -161,6 +180,8 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
         Blocks of periods (default :data:`FOLDS`), 2 .. the log's periods.
     estimate_nominal : bool, optional
         Subtract each fit's own periodic mean (default True).
+    method : {"ls", "iv"}, optional
+        How each candidate is fitted (:data:`METHODS`; default least squares).
 
     Returns
     -------
@@ -200,6 +221,8 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
         raise ValueError("orders, delays: expected at least one candidate each")
     window = integer("window", window, low=0)
     nb = None if nb is None else integer("nb", nb, low=0)
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     which = np.arange(u.size) // period
     rows = []
     for order in orders:
@@ -214,7 +237,7 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
                     nominal = periodic_mean(u.reshape(periods, period)[keep].ravel(),
                                             y.reshape(periods, period)[keep].ravel(), period)
                     du, dy = nominal.deviations(u, y)
-                model = fit_without(du, dy, period, order, m, delay, held, window)
+                model = fit_without(du, dy, period, order, m, delay, held, window, method)
                 if model is None:
                     scores = []
                     break
@@ -243,4 +266,4 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
     table["chosen"] = table.index == chosen
     row = table.loc[chosen]
     return StructureChoice(table=table, order=int(row["order"]), nb=int(row["nb"]),
-                           delay=int(row["delay"]), rule=rule(folds, estimate_nominal))
+                           delay=int(row["delay"]), rule=rule(folds, estimate_nominal, method))

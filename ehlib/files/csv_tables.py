@@ -119,7 +119,12 @@ def read_table(path, required, optional=()):
                            f"every later sample one point along the period; remove it if it is "
                            f"not a sample, or log the sample")
         cells = _cells(line, separator)
-        if len(cells) < len(header) or not all(cells):
+        if len(cells) == len(header) and not all(cells):
+            empty = header[cells.index("")]
+            raise LogError(f"{path}, line {number}: an empty value in the column {empty!r} "
+                           f"({line.strip()!r}): a NaN written as nothing? every value must be "
+                           f"a finite number")
+        if len(cells) < len(header):
             raise LogError(f"{path}, line {number}: a short row: expected {len(header)} "
                            f"columns ({','.join(header)}), got {line.strip()!r}")
         if len(cells) > len(header):

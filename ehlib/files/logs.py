@@ -17,7 +17,19 @@ with the line number, what is wrong:
   period given is refused;
 * a log that repeats clearly better with another period than the one given is warned about
   (:class:`PeriodWarning`): the share of each column's variance its periodic mean explains
-  (:func:`repeat_share`) is compared over the periods from N/2 to 2N.
+  (:func:`repeat_share`) is compared over the periods from N/2 to 2N;
+* an isolated output sample far off both its point's nominal (the median over the periods) and
+  its neighbours, more than :data:`OUTLIER` robust standard deviations on both counts (a sensor
+  glitch: a finite value NaN checks cannot see), is refused naming its line, or with
+  ``allow_outliers`` read with a warning (:class:`OutlierWarning`, :func:`isolated_outliers`);
+* a log sampled in time, with a column ``angle`` (the encoder angle in degrees, wrapping at
+  360) instead of one sample a point, is resampled to the N points of every whole revolution it
+  covers (:func:`ehlib.core.angle_domain.resample_to_points`); a log with neither ``angle`` nor
+  ``sample`` is taken as one sample a point, and one whose length is not whole periods is
+  refused, not guessed at.
+
+:func:`saturation` and :func:`warn_saturation` say when a log's commands reach the machine's
+input limits, or sit at their extremes (:class:`SaturationWarning`).
 
 The reading rules of every table are those of :func:`ehlib.files.csv_tables.read_table`; a model
 is fitted on a log by :func:`ehlib.cli.commands.fit_log` (``python -m ehlib fit``).
@@ -29,6 +41,7 @@ import warnings
 
 import numpy as np
 
+from ..core.angle_domain import resample_to_points
 from ..core.checks import integer
 from .csv_tables import LogError, read_table
 
@@ -41,8 +54,148 @@ REPEATS = 0.5
 SAME_SHARE = 0.05
 
 
+#: An isolated sample is an outlier beyond this many robust standard deviations (1.4826 times
+#: the median absolute deviation) off its point's median over the periods and off its
+#: neighbours' mean.
+OUTLIER = 10.0
+#: A log "sits at a limit" when more than this share of its commands reach it (or, without
+#: limits given, repeat its largest or smallest value exactly).
+AT_LIMIT = 0.005
+
+
 class PeriodWarning(UserWarning):
     """The log repeats clearly better with another period than the one given."""
+
+
+class OutlierWarning(UserWarning):
+    """An isolated output sample far off its nominal, read because outliers were allowed."""
+
+
+class SaturationWarning(UserWarning):
+    """The log's commands reach the machine's input limits (or sit at their extremes)."""
+
+
+def _robust_spread(x, scale):
+    """1.4826 times the median absolute deviation of ``x``, at least a millionth of ``scale``
+    (a log without noise has none)."""
+    spread = 1.4826 * float(np.median(np.abs(x - np.median(x))))
+    return max(spread, 1e-6 * scale, 1e-300)
+
+
+def isolated_outliers(y, period, threshold=OUTLIER):
+    """The samples of ``y`` that lie more than ``threshold`` robust standard deviations off
+    both the median of their point over the periods and the mean of their two neighbours: a
+    spike, not a transient (which its neighbours follow) nor a feature of the cycle (which
+    every period repeats).
+
+    Parameters
+    ----------
+    y : array_like, shape (n,)
+        The signal, whole periods.
+    period : int
+        N.
+    threshold : float, optional
+        In robust standard deviations (default :data:`OUTLIER`).
+
+    Returns
+    -------
+    indices : numpy.ndarray of int
+        The outliers' samples (none with fewer than three periods).
+    deviations : numpy.ndarray
+        How far each lies off its point's median, in robust standard deviations.
+
+    Raises
+    ------
+    ValueError
+        ``y`` not whole periods, ``threshold`` not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.files.logs import isolated_outliers
+    >>> y = np.tile(np.sin(np.linspace(0, 6.28, 20)), 5)
+    >>> y += 0.01 * np.random.default_rng(0).standard_normal(100)
+    >>> y[47] += 50.0                                   # a glitch
+    >>> isolated_outliers(y, 20)[0]
+    array([47])
+    """
+    y = np.asarray(y, dtype=float)
+    period = integer("period", period, low=1)
+    if not (isinstance(threshold, (int, float)) and threshold > 0):
+        raise ValueError(f"threshold: must be a positive number, got {threshold!r}")
+    if y.ndim != 1 or y.size % period:
+        raise ValueError(f"y: expected whole periods of {period}")
+    periods = y.size // period
+    if periods < 3 or y.size < 3:
+        return np.zeros(0, int), np.zeros(0)
+    Y = y.reshape(periods, period)
+    off_nominal = (Y - np.median(Y, axis=0)).ravel()
+    off_neighbours = np.empty(y.size)
+    off_neighbours[1:-1] = y[1:-1] - 0.5 * (y[:-2] + y[2:])
+    off_neighbours[0], off_neighbours[-1] = y[0] - y[1], y[-1] - y[-2]
+    scale = float(np.ptp(y))
+    z = np.abs(off_nominal) / _robust_spread(off_nominal, scale)
+    z_local = np.abs(off_neighbours) / _robust_spread(off_neighbours, scale)
+    found = np.flatnonzero((z > threshold) & (z_local > threshold))
+    return found, z[found]
+
+
+def saturation(u, bounds=None):
+    """``(share at or beyond the lower limit, share at or beyond the upper limit, lower,
+    upper)`` of the commands ``u``; without ``bounds`` the limits are the log's own smallest
+    and largest values, and a share counts the samples exactly equal to them (a command that
+    was clipped repeats its limit exactly; a random one does not).
+
+    Parameters
+    ----------
+    u : array_like, shape (n,)
+        The commands.
+    bounds : tuple of float, optional
+        ``(lower, upper)``, the machine's input limits.
+
+    Returns
+    -------
+    tuple
+        ``(low_share, high_share, lower, upper)``.
+
+    Raises
+    ------
+    ValueError
+        ``u`` empty or ``bounds`` not ``lower < upper``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.files.logs import saturation
+    >>> u = np.clip(np.sin(np.linspace(0, 20, 1000)) * 9.0, -7.0, 7.0)
+    >>> [round(v, 3) for v in saturation(u, (-7.0, 7.0))[:2]]
+    [0.175, 0.171]
+    """
+    u = np.asarray(u, dtype=float)
+    if u.ndim != 1 or u.size == 0:
+        raise ValueError("u: expected a 1-D array of commands")
+    if bounds is None:
+        lower, upper = float(u.min()), float(u.max())
+        return (float(np.mean(u == lower)), float(np.mean(u == upper)), lower, upper)
+    lower, upper = (float(b) for b in bounds)
+    if not lower < upper:
+        raise ValueError(f"bounds: expected lower < upper, got {bounds!r}")
+    return float(np.mean(u <= lower)), float(np.mean(u >= upper)), lower, upper
+
+
+def warn_saturation(path, u, bounds=None):
+    """Warn (:class:`SaturationWarning`, naming ``path``) when more than :data:`AT_LIMIT` of the
+    commands ``u`` reach a limit (:func:`saturation`): the machine did not apply what the log
+    says, and a model fitted on it is biased there. Returns the shares."""
+    low, high, lower, upper = saturation(u, bounds)
+    for share, limit, side in ((low, lower, "lower"), (high, upper, "upper")):
+        if share > AT_LIMIT:
+            given = "the limit given" if bounds is not None else (
+                "its extreme value, repeated exactly: a clipped command?")
+            warnings.warn(f"{path}: {100 * share:.1f}% of the commands sit at the {side} limit "
+                          f"{limit:g} ({given}); the machine applied less than the log says "
+                          f"there: excite within the limits", SaturationWarning, stacklevel=2)
+    return low, high
 
 
 def repeat_share(x, period):
@@ -151,7 +304,7 @@ def _check_sample_column(path, sample, period):
                        f"{sample[k - 1]:g}: a sample is missing or repeated")
 
 
-def read_log(path, period, excited=True):
+def read_log(path, period, excited=True, allow_outliers=False):
     r"""``(u, y)`` of a CSV log of whole periods (the rules of the module docstring).
 
     Parameters
@@ -163,6 +316,9 @@ def read_log(path, period, excited=True):
     excited : bool, optional
         Refuse a constant input (default True: a log to fit a model on; a learning trial may
         hold any input).
+    allow_outliers : bool, optional
+        Read a log with an isolated output outlier (:func:`isolated_outliers`), with an
+        :class:`OutlierWarning` naming its line (default False: refused).
 
     Returns
     -------
@@ -176,7 +332,9 @@ def read_log(path, period, excited=True):
         without ``input`` and ``output`` (or with a column other than ``sample``), a blank line,
         a short or long row, a value that is not a finite number (NaN included), a gap in the
         ``sample`` column or a point counter that returns to 0 after another number of points
-        than ``period``, a partial last period, a constant input (with ``excited``).
+        than ``period``, a partial last period, a constant input (with ``excited``), an
+        isolated output outlier (without ``allow_outliers``), an ``angle`` column that cannot
+        be resampled (or beside a ``sample`` column).
     ValueError
         ``period`` not a positive integer.
 
@@ -195,10 +353,20 @@ def read_log(path, period, excited=True):
     (array([1., 2., 1., 2.]), array([0., 1., 0., 1.]))
     """
     period = integer("period", period, low=1)
-    table = read_table(path, required=COLUMNS, optional=("sample",))
+    table = read_table(path, required=COLUMNS, optional=("sample", "angle"))
+    if "sample" in table and "angle" in table:
+        raise LogError(f"{path}, line 1: a sample column and an angle column: a log is one "
+                       f"sample a point (sample) or sampled in time with its angle (angle)")
     if "sample" in table:
         _check_sample_column(path, table["sample"], period)
     u, y = table["input"], table["output"]
+    lines = np.arange(u.size) + 2
+    if "angle" in table:
+        try:
+            u, y = resample_to_points(table["angle"], u, y, period)
+        except ValueError as exc:
+            raise LogError(f"{path}: {exc}") from None
+        lines = None
     if u.size % period:
         raise LogError(f"{path}: {u.size} samples are not whole periods of {period} (the "
                        f"last period has {u.size % period} samples); a log must start at "
@@ -206,6 +374,7 @@ def read_log(path, period, excited=True):
     if excited and np.ptp(u) == 0:
         raise LogError(f"{path}: the input is constant ({float(u[0])!r}): nothing excites the "
                        f"model")
+    _outliers(path, y, period, lines, allow_outliers)
     for name, x in (("input", u), ("output", y)):
         better, share, given = best_period(x, period)
         if share >= REPEATS and share - given >= BETTER_SHARE:
@@ -216,6 +385,22 @@ def read_log(path, period, excited=True):
                           stacklevel=2)
             break
     return u, y
+
+
+def _outliers(path, y, period, lines, allow):
+    """Refuse (or, with ``allow``, warn about) the isolated outliers of the output ``y``."""
+    found, z = isolated_outliers(y, period)
+    if not found.size:
+        return
+    k = int(found[0])
+    where = (f"line {lines[k]}" if lines is not None else
+             f"revolution {k // period}, point {k % period} (resampled)")
+    more = f" (and {found.size - 1} more)" if found.size > 1 else ""
+    message = (f"{path}, {where}: the output {y[k]:.6g} lies {z[0]:.0f} standard deviations off "
+               f"its point's nominal and off its neighbours{more}: a sensor glitch?")
+    if not allow:
+        raise LogError(message + " (--allow-outliers reads the log with it)")
+    warnings.warn(message + " Read as it is (outliers allowed).", OutlierWarning, stacklevel=3)
 
 
 def write_log(path, u, y):
