@@ -11,20 +11,27 @@ fit in 32 bits and the scale reproduces each value to the last bit. Three format
   reference and the feedforward), ``weights.csv`` (one row a point), ``q.csv`` and
   ``scales.csv`` (``table,exponent,scale``);
 * ``c``: ``ehlib_controller.h`` and ``ehlib_controller.c``, plain C99, no allocation, no library
-  but libm, with exactly the interface::
+  at all, with exactly the interface::
 
       size_t ehlib_state_size(void);
       void ehlib_init(void *state);
       double ehlib_step(void *state, double measured_output);
+      double ehlib_step_at(void *state, size_t point, double measured_output);
+      void ehlib_set_speed(void *state, double revolutions_per_s);
+      int ehlib_status(const void *state);
 
-  ``ehlib_step`` is called once a sample, from point 0 of the period after ``ehlib_init``, with
-  the output measured at that sample, and returns the command to apply at that sample (nominal
-  + feedforward + repetitive correction). The caller provides the state's memory,
-  ``ehlib_state_size()`` bytes aligned for a ``double``. The arithmetic is the one of
-  :class:`ehlib.deploy.runtime.Runtime`, term by term in the same order; compiled without contraction of
-  multiply-adds (C99's default, ``-std=c99``) on an IEEE-754 machine it gives the same commands
-  to the last bit. A measurement that is NaN gives a NaN command: check the sensor before the
-  call.
+  ``ehlib_step_at`` is called at each encoder point (0 .. N-1) with the output measured there,
+  and returns the command to apply (nominal + feedforward + repetitive correction, clamped to
+  the bounds); a point skipped, repeated or out of order does not desynchronise it (what it
+  does then: :mod:`ehlib.deploy.runtime`). ``ehlib_step`` counts the samples from point 0 after
+  ``ehlib_init`` instead. ``ehlib_set_speed`` schedules a family between its speeds;
+  ``ehlib_status`` reports the flags ``EHLIB_STATUS_WATCHDOG`` (tripped: the nominal input
+  alone), ``EHLIB_STATUS_SPEED_OUT_OF_RANGE``, ``EHLIB_STATUS_POINT_IRREGULAR``,
+  ``EHLIB_STATUS_CLAMPED`` and ``EHLIB_STATUS_SENSOR`` (a measurement not finite: the watchdog
+  trips). The caller provides the state's memory, ``ehlib_state_size()`` bytes aligned for a
+  ``double``. The arithmetic is the one of :class:`ehlib.deploy.runtime.Runtime`, term by term
+  in the same order; compiled without contraction of multiply-adds (C99's default,
+  ``-std=c99``) on an IEEE-754 machine it gives the same commands to the last bit.
 
 :func:`compile_c` compiles the exported C into a shared library and runs it through ``ctypes``
 (the tests and chapter 11 use it to run the C against the Python runtime).
@@ -44,6 +51,7 @@ import numpy as np
 from ..core.checks import instance
 from ..core.fixed_point import TABLE_BITS
 from ..files.controller_files import TABLES, StoredController, load_controller_file
+from ..files.family_files import ControllerFamily, is_family, load_family
 
 FORMATS = ("c", "json", "csv")
 HEADER = "ehlib_controller.h"
@@ -111,7 +119,11 @@ def tables(ctrl):
 def _header_data(ctrl):
     return {"law": ctrl.law, "period": ctrl.period, "dt": ctrl.dt,
             "units": None if ctrl.units is None else list(ctrl.units), "L": ctrl.L,
-            "q_order": ctrl.q_order, "width": ctrl.width}
+            "q_order": ctrl.q_order, "width": ctrl.width,
+            "bounds": None if ctrl.bounds is None else list(ctrl.bounds),
+            "watchdog": None if ctrl.nominal_rms is None else {
+                "nominal_rms": ctrl.nominal_rms, "k": ctrl.watchdog_k,
+                "threshold": ctrl.watchdog_k * ctrl.nominal_rms}}
 
 
 def export(ctrl, fmt, folder):
@@ -119,8 +131,8 @@ def export(ctrl, fmt, folder):
 
     Parameters
     ----------
-    ctrl : StoredController or str or pathlib.Path
-        The controller, or its file.
+    ctrl : StoredController, ControllerFamily, str or pathlib.Path
+        The controller, a family of them (``c`` or ``json``), or its file.
     fmt : {"c", "json", "csv"}
         The format (module docstring).
     folder : str or pathlib.Path
@@ -135,7 +147,8 @@ def export(ctrl, fmt, folder):
     ------
     ValueError
         An unknown format, a controller file that is not valid, or a controller whose recorded
-        stability checks are not all stable (a file must record at least one).
+        stability checks are not all stable (a file must record at least one; a family: each
+        member), a family as CSV.
 
     Examples
     --------
@@ -151,27 +164,36 @@ def export(ctrl, fmt, folder):
     if fmt not in FORMATS:
         raise ValueError(f"fmt: expected one of {', '.join(FORMATS)}, got {fmt!r}")
     source = "ctrl"
-    if not isinstance(ctrl, StoredController):
+    if not isinstance(ctrl, (StoredController, ControllerFamily)):
         source = str(ctrl)
-        ctrl = load_controller_file(ctrl)
-        if not ctrl.radii:
+        ctrl = load_family(ctrl) if is_family(ctrl) else load_controller_file(ctrl)
+        members = ctrl.members if isinstance(ctrl, ControllerFamily) else [ctrl]
+        if not all(m.radii for m in members):
             raise ValueError(f"{source}: radii: the file records no stability check; design "
                              f"it again")
-    unchecked = [r for r in ctrl.radii if not isinstance(r, dict) or r.get("verdict") != "stable"]
-    if unchecked:
-        raise ValueError(f"{source}: radii: not every recorded check is stable ("
-                         f"{unchecked[0]!r}): a controller is exported only when it is")
+    members = ctrl.members if isinstance(ctrl, ControllerFamily) else [ctrl]
+    for m in members:
+        unchecked = [r for r in m.radii if not isinstance(r, dict) or r.get("verdict") != "stable"]
+        if unchecked:
+            raise ValueError(f"{source}: radii: not every recorded check is stable ("
+                             f"{unchecked[0]!r}): a controller is exported only when it is")
     folder = pathlib.Path(folder)
+    if isinstance(ctrl, ControllerFamily) and fmt == "csv":
+        raise ValueError("fmt: a family is exported as c or json (one table a member)")
     folder.mkdir(parents=True, exist_ok=True)
-    t = tables(ctrl)
     if fmt == "json":
-        data = dict(_header_data(ctrl), tables={
-            name: {"integers": ints.tolist(), "exponent": e, "scale": 2.0 ** e}
-            for name, (ints, e) in t.items()})
+        def one(m):
+            return dict(_header_data(m), tables={
+                name: {"integers": ints.tolist(), "exponent": e, "scale": 2.0 ** e}
+                for name, (ints, e) in tables(m).items()})
+        data = one(ctrl) if isinstance(ctrl, StoredController) else {
+            "schedule": ctrl.schedule, "speeds": list(ctrl.speeds),
+            "members": [one(m) for m in ctrl.members]}
         path = folder / "controller.json"
         path.write_text(json.dumps(data, indent=1) + "\n")
         return [path]
     if fmt == "csv":
+        t = tables(ctrl)
         rows = ["point," + ",".join(TABLES)]
         for j in range(ctrl.period):
             rows.append(",".join([str(j)] + [str(int(t[name][0][j])) for name in TABLES]))
@@ -194,13 +216,19 @@ def export(ctrl, fmt, folder):
 
 
 def _c_array(name, ints, ctype="int32_t"):
+    """A ``static const`` C array of integers of any number of dimensions."""
     ints = np.asarray(ints)
+
+    def body(a, depth):
+        if a.ndim == 1:
+            return "{" + ", ".join(str(int(v)) for v in a) + "}"
+        joint = ",\n" + "    " * (depth + 1)
+        return "{\n" + "    " * (depth + 1) + joint.join(body(r, depth + 1) for r in a) + "}"
+
+    dims = "".join(f"[{n}]" for n in ints.shape)
     if ints.ndim == 1:
-        body = ", ".join(str(int(v)) for v in ints)
-        return f"static const {ctype} {name}[{ints.size}] = {{{body}}};\n"
-    rows = ",\n    ".join("{" + ", ".join(str(int(v)) for v in row) + "}" for row in ints)
-    return (f"static const {ctype} {name}[{ints.shape[0]}][{ints.shape[1]}] = {{\n    "
-            f"{rows}\n}};\n")
+        return f"static const {ctype} {name}{dims} = {body(ints, 0)};\n"
+    return f"static const {ctype} {name}{dims} = {body(ints, 0)};\n"
 
 
 def _scale(e):
@@ -212,15 +240,68 @@ def _template(name):
     return string.Template((TEMPLATES / name).read_text())
 
 
+def _double(value):
+    """A double as C99 writes it exactly (a hexadecimal floating constant)."""
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"value: not finite ({value})")
+    return f"{value.hex()}  /* {value!r} */"
+
+
+def _tables_c(members):
+    """The C tables of ``members`` (one controller: plain tables; a family: one row a member)
+    and the accessors the step reads them by."""
+    family = len(members) > 1
+    ts = [tables(m) for m in members]
+    arrays, accessors = [], []
+    used = [("nominal_input", "NOMINAL_INPUT", "NOMINAL"), ("feedforward", "FEEDFORWARD", "FF"),
+            ("reference", "REFERENCE", "REFERENCE")]
+    if members[0].width:
+        used.append(("weights", "WEIGHTS", "WEIGHT"))
+    for name, table, access in used:    # the nominal output is not used online: not in the C
+        ints = np.array([t[name][0] for t in ts]) if family else ts[0][name][0]
+        arrays.append(_c_array(table, ints))
+        if family:
+            scales = ", ".join(f"{float(2.0 ** t[name][1]).hex()}" for t in ts)
+            arrays.append(f"static const double {table}_SCALE[{len(members)}] = {{{scales}}};\n")
+        else:
+            arrays.append(f"static const double {table}_SCALE = {_scale(ts[0][name][1])};\n")
+        index = "[p][l]" if name == "weights" else "[j]"
+        args = "(s, p, l)" if name == "weights" else "(s, j)"
+        if family:
+            lo = f"({table}[(s)->lo]{index} * {table}_SCALE[(s)->lo])"
+            hi = f"({table}[(s)->hi]{index} * {table}_SCALE[(s)->hi])"
+            accessors.append(f"#define {access}{args} ((1.0 - (s)->a) * {lo} + (s)->a * {hi})")
+        else:
+            accessors.append(f"#define {access}{args} ({table}{index} * {table}_SCALE)")
+    if members[0].width:
+        ints, e = ts[0]["q"]
+        arrays.append(_c_array("Q", ints[::-1]))
+        arrays.append(f"static const double Q_SCALE = {_scale(e)};\n")
+    watchdog = all(m.nominal_rms is not None for m in members)
+    if watchdog:
+        values = ", ".join(_double(m.watchdog_k * m.nominal_rms).split()[0] for m in members)
+        arrays.append(f"static const double THRESHOLDS[{len(members)}] = {{{values}}};"
+                      f"  /* k times the nominal input's RMS error */\n")
+        accessors.append("#define THRESHOLD(s) ((1.0 - (s)->a) * THRESHOLDS[(s)->lo] + (s)->a * "
+                         "THRESHOLDS[(s)->hi])" if family else "#define THRESHOLD(s) THRESHOLDS[0]")
+    if members[0].bounds is not None:
+        low, high = members[0].bounds
+        arrays.append(f"static const double LOWER = {_double(low)};\n"
+                      f"static const double UPPER = {_double(high)};\n")
+    return "".join(arrays), "\n".join(accessors) + "\n", watchdog
+
+
 def c_source(ctrl):
     """``(header, source)``: the C99 text of ``ctrl`` (module docstring), from the templates
     ``templates/ehlib_controller.h``, ``ehlib_controller.c`` and the step of its law
-    (``step_repetitive.c`` or ``step_learning.c``), filled with its tables.
+    (``step_repetitive.c`` or ``step_learning.c``, with ``command_of_*.c``), filled with its
+    tables; a family's tables hold one row a member and its speeds.
 
     Parameters
     ----------
-    ctrl : StoredController
-        The controller.
+    ctrl : StoredController or ControllerFamily
+        The controller, or a family of them.
 
     Returns
     -------
@@ -232,40 +313,46 @@ def c_source(ctrl):
     ValueError
         ``ctrl`` of another type.
     """
-    t = tables(ctrl)
-    N, L, width, h = ctrl.period, ctrl.L, max(ctrl.width, 1), ctrl.q_order
-    about = (f"/* ehlib controller: law {ctrl.law}, period {N} samples"
-             + (f", sample time {ctrl.dt!r} s" if ctrl.dt else "")
-             + (f", input in {ctrl.units[0]}, output in {ctrl.units[1]}" if ctrl.units else "")
-             + ".\n   Written by python -m ehlib export; call ehlib_step once a sample from "
-               "point 0 after\n   ehlib_init, with the output measured at that sample: it "
-               "returns the command to apply. */\n")
+    if isinstance(ctrl, ControllerFamily):
+        members, speeds, nearest = ctrl.members, ctrl.speeds, ctrl.schedule == "nearest"
+    else:
+        instance("ctrl", ctrl, StoredController)
+        members, speeds, nearest = [ctrl], None, False
+    first = members[0]
+    N, L, width, h = first.period, first.L, max(first.width, 1), first.q_order
+    about = (f"/* ehlib controller: law {first.law}, period {N} points"
+             + (f", sample time {first.dt!r} s" if first.dt and speeds is None else "")
+             + (f", input in {first.units[0]}, output in {first.units[1]}" if first.units else "")
+             + ("" if speeds is None else
+                f", a family over {len(speeds)} speeds, {speeds[0]:g} to {speeds[-1]:g} "
+                f"revolutions a second ({ctrl.schedule})")
+             + ".\n   Written by python -m ehlib export; call ehlib_step_at at each encoder "
+               "point (or ehlib_step\n   once a sample from point 0) after ehlib_init, with the "
+               "output measured there:\n   it returns the command to apply. */\n")
     header = _template(HEADER).substitute(
         about=about, period=N,
-        sample_time=f"#define EHLIB_SAMPLE_TIME {ctrl.dt!r}\n" if ctrl.dt else "")
-    arrays = []
-    used = ("nominal_input", "feedforward") + (("reference",) if ctrl.width else ())
-    for name in used:                    # the nominal output is not used online: not in the C
-        ints, e = t[name]
-        arrays.append(_c_array(name.upper(), ints))
-        arrays.append(f"static const double {name.upper()}_SCALE = {_scale(e)};\n")
-    if ctrl.width:
-        ints, e = t["weights"]
-        arrays.append(_c_array("WEIGHTS", ints))
-        arrays.append(f"static const double WEIGHTS_SCALE = {_scale(e)};\n")
-        ints, e = t["q"]
-        arrays.append(_c_array("Q", ints[::-1]))
-        arrays.append(f"static const double Q_SCALE = {_scale(e)};\n")
-    step = (TEMPLATES / ("step_repetitive.c" if ctrl.width else "step_learning.c")).read_text()
-    source = _template(SOURCE).substitute(about=about, period=N, preview=L, width=width, reach=h,
-                                          ring=N + h + 1, tables="".join(arrays), step=step)
+        sample_time=f"#define EHLIB_SAMPLE_TIME {first.dt!r}\n" if first.dt and speeds is None
+        else "")
+    arrays, accessors, watchdog = _tables_c(members)
+    if speeds is not None:
+        arrays += (f"static const double SPEEDS[{len(speeds)}] = {{"
+                   + ", ".join(float(v).hex() for v in speeds) + "};  /* revolutions a second */\n")
+    law = "repetitive" if first.width else "learning"
+    step = (TEMPLATES / f"step_{law}.c").read_text()
+    command_of = (TEMPLATES / f"command_of_{law}.c").read_text()
+    source = _template(SOURCE).substitute(
+        about=about, period=N, preview=L, width=width, reach=h, ring=N + h + 1,
+        members=len(members), nearest=int(nearest), watchdog=int(watchdog),
+        bounded=int(first.bounds is not None), tables=arrays, accessors=accessors, step=step,
+        command_of=command_of)
     return header, source
 
 
 class CompiledController:
     """The exported C, compiled into a shared library and called through ``ctypes``:
-    :meth:`init` and :meth:`step` are ``ehlib_init`` and ``ehlib_step`` on a state of
-    ``ehlib_state_size()`` bytes held here."""
+    :meth:`init`, :meth:`step`, :meth:`step_at`, :meth:`set_speed` and :meth:`status` are
+    ``ehlib_init``, ``ehlib_step``, ``ehlib_step_at``, ``ehlib_set_speed`` and ``ehlib_status``
+    on a state of ``ehlib_state_size()`` bytes held here."""
 
     def __init__(self, library):
         if not pathlib.Path(library).is_file():
@@ -275,6 +362,11 @@ class CompiledController:
         self.library.ehlib_step.restype = ctypes.c_double
         self.library.ehlib_step.argtypes = [ctypes.c_void_p, ctypes.c_double]
         self.library.ehlib_init.argtypes = [ctypes.c_void_p]
+        self.library.ehlib_step_at.restype = ctypes.c_double
+        self.library.ehlib_step_at.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_double]
+        self.library.ehlib_set_speed.argtypes = [ctypes.c_void_p, ctypes.c_double]
+        self.library.ehlib_status.restype = ctypes.c_int
+        self.library.ehlib_status.argtypes = [ctypes.c_void_p]
         size = self.library.ehlib_state_size()
         self.state = (ctypes.c_double * (-(-size // 8)))()      # aligned for a double
         self.init()
@@ -284,6 +376,15 @@ class CompiledController:
 
     def step(self, measured_output):
         return self.library.ehlib_step(self.state, float(measured_output))
+
+    def step_at(self, point, measured_output):
+        return self.library.ehlib_step_at(self.state, int(point), float(measured_output))
+
+    def set_speed(self, revolutions_per_s):
+        self.library.ehlib_set_speed(self.state, float(revolutions_per_s))
+
+    def status(self):
+        return int(self.library.ehlib_status(self.state))
 
 
 def compile_c(folder, compiler=None):

@@ -1,21 +1,63 @@
-"""A controller file's controller run sample by sample, as the exported C runs it.
+"""A controller file's controller run point by point, as the exported C runs it.
 
 :class:`Runtime` is the Python twin of the C that :mod:`ehlib.deploy.export` writes: the same
 arithmetic, term by term in the same order, on the tables of a controller file
-(:mod:`ehlib.files.controller_files`); :func:`load_controller` reads such a file into one.
+(:mod:`ehlib.files.controller_files`) or of a family of them over speeds
+(:mod:`ehlib.files.family_files`); :func:`load_controller` reads either into one.
+
+What a machine in service needs beside the law (issue 35):
+
+* **the encoder's point.** :meth:`Runtime.step_at` takes the point 0 .. N-1 the sample was taken
+  at; :meth:`Runtime.step` counts samples instead (the point it expects next). Let j be the
+  point expected next. A point s ahead of it (1 <= s <= N/2: points skipped) first steps the
+  s skipped points blind (the error held at its last measured value, their commands not
+  returned), then this one: the memory stays on the encoder's points. A point behind it
+  (repeated, or out of order) changes nothing: it returns the command computed last for that
+  point. Either sets :data:`POINT_IRREGULAR`. A point >= N is taken modulo N (and flagged).
+* **a watchdog.** The RMS error of each period (over the points measured in it) is compared
+  with ``k`` times the nominal input's (recorded at the design, ``k`` 1.5 by default): two
+  periods above it in a row, or a measurement that is not finite, latch :data:`WATCHDOG`
+  (and :data:`SENSOR` for the measurement) and from then on the command is the nominal input
+  alone, until :meth:`Runtime.init`.
+* **input limits.** With bounds the command is clamped to them (:data:`CLAMPED`), and the
+  repetitive memory keeps what was applied (anti-windup).
+* **speed.** A family schedules between its members by :meth:`Runtime.set_speed`
+  (interpolating their tables, or taking the nearer member's, as the file says). Outside its
+  speeds, and until a speed is set, the command is the nominal input of the nearer end member,
+  the correction memory is cleared and :data:`SPEED_OUT_OF_RANGE` is set. A controller of one
+  speed ignores the speed.
+
+:meth:`Runtime.status` is the sum of the flags (``int ehlib_status(const void *state)``).
 """
 from __future__ import annotations
 
+import math
+
 from ..files.controller_files import StoredController, load_controller_file
+from ..files.family_files import ControllerFamily, is_family, load_family, schedule_of
+
+#: Status flags (ehlib_status): the watchdog tripped (latched until init).
+WATCHDOG = 1
+#: The speed is outside the family's speeds, or not set yet (while it is).
+SPEED_OUT_OF_RANGE = 2
+#: A point was skipped, repeated or out of order since init.
+POINT_IRREGULAR = 4
+#: A command was clamped to the bounds since init.
+CLAMPED = 8
+#: A measurement was not finite (the watchdog tripped on it).
+SENSOR = 16
+#: The periods above the watchdog's threshold in a row that trip it.
+TRIP_PERIODS = 2
 
 
 class Runtime:
-    """A controller file's controller run sample by sample, as the exported C runs it.
+    """A controller (or a family of them) run point by point, as the exported C runs it.
 
     ``step(measured_output)`` is called once a sample, from point 0 of the period after
-    construction or :meth:`init`, with the output measured at that sample; it returns the command
-    to apply at that sample. For the repetitive law (eq. 15, :mod:`ehlib.files.controller_files`), with
-    j = k mod N, the weights W, the preview L and the Q taps q of reach h::
+    construction or :meth:`init`, with the output measured at that sample (or
+    ``step_at(point, measured_output)`` with the encoder's point); it returns the command to
+    apply at that sample. For the repetitive law (eq. 15, :mod:`ehlib.files.controller_files`),
+    with j = k mod N, the weights W, the preview L and the Q taps q of reach h::
 
         e(k)     = r[j] - y(k)
         w(k - L) = sum_l W[(k - L) mod N, l] e(k - l)                  (once k >= L)
@@ -25,17 +67,18 @@ class Runtime:
     each sum accumulated from its first term to its last, the same additions in the same order
     as :func:`ehlib.core.repetitive.run_repetitive` makes them (with a zero nominal the commands are
     equal to the last bit); samples before the first are zero. The learning law returns
-    ``in_nom[j] + ff[j]``.
+    ``in_nom[j] + ff[j]``. The watchdog, the encoder's point, the bounds and the speed act as
+    the module docstring says.
 
     Parameters
     ----------
-    ctrl : ehlib.files.controller_files.StoredController
-        The controller.
+    ctrl : ehlib.files.controller_files.StoredController or ehlib.files.family_files.ControllerFamily
+        The controller, or a family of them.
 
     Attributes
     ----------
     k : int
-        Samples since :meth:`init`.
+        Samples (points stepped, skipped ones included) since :meth:`init`.
 
     Raises
     ------
@@ -53,40 +96,184 @@ class Runtime:
     >>> r = Runtime(c)
     >>> [r.step(0.0) for _ in range(4)]       # in_nom + ff, point by point, then again
     [1.5, 3.0, 4.5, 1.5]
+    >>> r.step_at(0, 0.0), r.status()         # point 0 again (repeated): its last command
+    (1.5, 4)
+    >>> r.step_at(2, 0.0)                     # point 1 skipped: stepped blind, then point 2
+    4.5
     """
 
     def __init__(self, ctrl):
-        if not isinstance(ctrl, StoredController):
-            raise ValueError(f"ctrl: expected a StoredController, got {type(ctrl).__name__}")
-        self.law = ctrl.law
-        self.N, self.L, self.width = ctrl.period, ctrl.L, ctrl.width
-        self.h = ctrl.q_order
+        if isinstance(ctrl, ControllerFamily):
+            members, self.speeds, self.schedule = ctrl.members, ctrl.speeds, ctrl.schedule
+        elif isinstance(ctrl, StoredController):
+            members, self.speeds, self.schedule = [ctrl], None, "nearest"
+        else:
+            raise ValueError(f"ctrl: expected a StoredController or a ControllerFamily, got "
+                             f"{type(ctrl).__name__}")
+        first = members[0]
+        self.law = first.law
+        self.N, self.L, self.width = first.period, first.L, first.width
+        self.h = first.q_order
         self.ring = self.N + self.h + 1
-        self.W = ctrl.W.tolist()
-        self.q = ctrl.q[::-1].tolist()
-        self.r, self.u_nom = ctrl.reference.tolist(), ctrl.nominal_input.tolist()
-        self.ff = ctrl.feedforward.tolist()
+        self.q = first.q[::-1].tolist()
+        self.bounds = first.bounds
+        self.members = [{"W": m.W.tolist(), "r": m.reference.tolist(),
+                         "u_nom": m.nominal_input.tolist(), "ff": m.feedforward.tolist(),
+                         "threshold": (m.watchdog_k * m.nominal_rms
+                                       if m.nominal_rms is not None else None)}
+                        for m in members]
+        self.watchdog = all(m["threshold"] is not None for m in self.members)
         self.init()
 
+    # --- the state ---------------------------------------------------------------------
+
     def init(self):
-        """Back to point 0 with no history (what ``ehlib_init`` does)."""
+        """Back to point 0 with no history and no flag (what ``ehlib_init`` does); a family
+        waits for its speed."""
         self.k = 0
+        self.flags = 0
+        self.tripped = False
+        self._clear()
+        self.sum_sq, self.count, self.over = 0.0, 0, 0
+        if self.speeds is None:
+            self.in_range = True
+            self._select(0, 0, 0.0)
+        else:
+            self.in_range = False
+            self._select(0, 0, 0.0)
+
+    def _clear(self):
         self.e = [0.0] * max(self.width, 1)
         self.u_rep = [0.0] * self.ring
         self.w = [0.0] * self.ring
 
+    def _select(self, lo, hi, a):
+        """The tables of the members ``lo`` and ``hi`` with ``hi``'s weight ``a``, each entry
+        ``(1 - a) x_lo + a x_hi`` as the C computes it (a member's own with one member)."""
+        self.lo, self.hi, self.a = lo, hi, a
+        one, two = self.members[lo], self.members[hi]
+        if len(self.members) == 1:
+            self.r, self.u_nom, self.ff = one["r"], one["u_nom"], one["ff"]
+            self.W, self.threshold = one["W"], one["threshold"]
+            return
+
+        def mix(x, y):
+            return (1.0 - a) * x + a * y
+
+        self.r = [mix(x, y) for x, y in zip(one["r"], two["r"])]
+        self.u_nom = [mix(x, y) for x, y in zip(one["u_nom"], two["u_nom"])]
+        self.ff = [mix(x, y) for x, y in zip(one["ff"], two["ff"])]
+        self.W = [[mix(x, y) for x, y in zip(p, q)] for p, q in zip(one["W"], two["W"])]
+        self.threshold = (mix(one["threshold"], two["threshold"]) if self.watchdog else None)
+
+    def set_speed(self, revolutions_per_s):
+        """Select the speed (``ehlib_set_speed``): between a family's members their tables
+        interpolated (or the nearer member's, as the family's schedule says); outside their
+        speeds (or not a finite number) the nominal input of the nearer end member, the
+        correction memory cleared and :data:`SPEED_OUT_OF_RANGE` set. A controller of one speed
+        ignores it."""
+        if self.speeds is None:
+            return
+        v = float(revolutions_per_s)
+        chosen = schedule_of(self.speeds, self.schedule, v)
+        if chosen is None:
+            end = len(self.speeds) - 1 if v == v and v > self.speeds[-1] else 0
+            if self.in_range:
+                self._clear()
+            self.in_range = False
+            self._select(end, end, 0.0)
+            self.sum_sq, self.count, self.over = 0.0, 0, 0
+            return
+        self.in_range = True
+        self._select(*chosen)
+
+    def status(self):
+        """The flags (module docstring) as one integer, what ``ehlib_status`` returns."""
+        return self.flags | (0 if self.in_range else SPEED_OUT_OF_RANGE)
+
+    # --- one sample --------------------------------------------------------------------
+
     def step(self, measured_output):
-        """The command of this sample from the output measured at it (class docstring)."""
+        """The command of this sample from the output measured at it: :meth:`step_at` at the
+        point expected next (class docstring)."""
+        return self.step_at(self.k % self.N, measured_output)
+
+    def step_at(self, point, measured_output):
+        """The command of the encoder's ``point`` from the output measured there (module
+        docstring: a point skipped, repeated or out of order)."""
+        if isinstance(point, bool) or int(point) != point or point < 0:
+            raise ValueError(f"point: expected an encoder point 0 .. {self.N - 1}, got {point!r}")
+        point, N = int(point), self.N
+        if point >= N:
+            point %= N
+            self.flags |= POINT_IRREGULAR
         y = float(measured_output)
-        if y != y or y in (float("inf"), float("-inf")):
-            raise ValueError(f"measured_output: not finite ({y}) at sample {self.k}")
+        if not math.isfinite(y):
+            self.tripped = True
+            self.flags |= WATCHDOG | SENSOR
+        ahead = (point - self.k % N) % N
+        if ahead > N // 2:                                 # repeated, or out of order
+            self.flags |= POINT_IRREGULAR
+            return self._command_of(point, N - ahead)
+        if ahead:
+            self.flags |= POINT_IRREGULAR
+        for _ in range(ahead):
+            self._boundary()
+            self._advance(None)
+        self._boundary()
+        return self._advance(y)
+
+    def _boundary(self):
+        """At the first point of a period: the watchdog's verdict on the period before."""
+        if self.k % self.N or self.k == 0:
+            return
+        if self.watchdog and self.in_range and not self.tripped and self.count:
+            limit = self.threshold
+            self.over = self.over + 1 if self.sum_sq > limit * limit * self.count else 0
+            if self.over >= TRIP_PERIODS:
+                self.tripped = True
+                self.flags |= WATCHDOG
+        self.sum_sq, self.count = 0.0, 0
+
+    def _clamped(self, command):
+        if self.bounds is None:
+            return command
+        low, high = self.bounds
+        if command < low or command > high:
+            self.flags |= CLAMPED
+            return low if command < low else high
+        return command
+
+    def _command_of(self, point, back):
+        """The command computed last for ``point``, ``back`` samples before the next."""
+        if self.tripped or not self.in_range:
+            return self._clamped(self.u_nom[point])
+        if self.law == "learning":
+            return self._clamped(self.u_nom[point] + self.ff[point])
+        kp = self.k - back
+        u = self.u_rep[kp % self.ring] if kp >= 0 else 0.0
+        return self._clamped(self.u_nom[point] + (self.ff[point] + u))
+
+    def _advance(self, y):
+        """One sample at the point expected: measured (``y``) or blind (None, a point skipped:
+        its error held); returns its command."""
         k, N = self.k, self.N
         j = k % N
         self.k = k + 1
+        if self.tripped or not self.in_range:
+            if not self.in_range:
+                self._clear()
+            return self._clamped(self.u_nom[j])
+        if y is not None:
+            error = self.r[j] - y
+            self.sum_sq = self.sum_sq + error * error
+            self.count += 1
         if self.law == "learning":
-            return self.u_nom[j] + self.ff[j]
+            return self._clamped(self.u_nom[j] + self.ff[j])
         width, ring = self.width, self.ring
-        self.e[k % width] = self.r[j] - y
+        if y is None:
+            error = self.e[(k + width - 1) % width] if k else 0.0
+        self.e[k % width] = error
         if k >= self.L:
             kw = k - self.L
             row = self.W[kw % N]
@@ -100,17 +287,25 @@ class Runtime:
             i = (first + c) % ring
             acc = acc + self.q[c] * (self.u_rep[i] + self.w[i])
         self.u_rep[k % ring] = acc
-        return self.u_nom[j] + (self.ff[j] + acc)
+        command = self.u_nom[j] + (self.ff[j] + acc)
+        if self.bounds is not None:
+            applied = self._clamped(command)
+            if applied != command:                      # the memory keeps what was applied
+                self.u_rep[k % ring] = (applied - self.u_nom[j]) - self.ff[j]
+            return applied
+        return command
 
 
 def load_controller(path):
-    """The controller of a file written by ``python -m ehlib design`` as a :class:`Runtime`:
-    ``load_controller(path).step(measured_output) -> command``, once a sample from point 0.
+    """The controller (or family) of a file written by ``python -m ehlib design`` (or
+    ``family``) as a :class:`Runtime`: ``load_controller(path).step(measured_output) ->
+    command``, once a sample from point 0.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        The controller file (:mod:`ehlib.files.controller_files`).
+        The controller file (:mod:`ehlib.files.controller_files`) or family file
+        (:mod:`ehlib.files.family_files`).
 
     Returns
     -------
@@ -119,7 +314,9 @@ def load_controller(path):
     Raises
     ------
     ValueError
-        The file is missing or not a valid controller file
+        The file is missing or not a valid controller or family file
         (:func:`ehlib.files.controller_files.load_controller_file`).
     """
+    if is_family(path):
+        return Runtime(load_family(path))
     return Runtime(load_controller_file(path))

@@ -12,12 +12,23 @@ Two laws, both run once a sample from point 0 of the period:
 
 The file is a JSON object::
 
-    {"format": "ehlib-controller", "version": 1, "law": "repetitive" | "learning",
+    {"format": "ehlib-controller", "version": 2, "law": "repetitive" | "learning",
      "period": N, "dt": s or null, "units": [input, output] or null,
      "q_order": q, "L": d + nb, "tables": {"nominal_input": [N], "nominal_output": [N],
      "reference": [N], "feedforward": [N], "weights": [[...] N rows] (repetitive)},
+     "bounds": [lower, upper] or null, "watchdog": {"nominal_rms": e, "k": 1.5} or null,
+     "robustness": {...the range of plant change checked...}, "model": {...} or null,
      "radii": [...the checks it passed...], "margin": m, "settings": {...}, "source": {...},
      "checksum": "sha256:..."}
+
+``bounds`` are the command's limits (the runtime clamps its command to them); ``watchdog``
+the RMS error of one period that the nominal input gave at the design (``nominal_rms``) and the
+factor ``k``: the runtime falls back to the nominal input once two periods in a row exceed ``k``
+times it (:mod:`ehlib.deploy.runtime`); ``robustness`` the range of gain and time scale of the
+plant over which the design's lifted radius stays below ``1 - margin``
+(:func:`ehlib.core.robustness.robust_range`); ``model`` the periodic model designed on (A, B,
+delay), so that a family of controllers can be checked between its speeds. A version 1 file
+(no bounds, no watchdog) is read as well.
 
 Every table is held as a real-time target holds it (:func:`ehlib.core.fixed_point.quantised`: fixed point
 with :data:`ehlib.core.fixed_point.TABLE_BITS` fractional bits below its full scale), which is what makes
@@ -43,7 +54,10 @@ from ..core.fixed_point import quantised
 from ..core.repetitive import q_filter_taps
 
 FORMAT = "ehlib-controller"
-VERSION = 1
+VERSION = 2
+#: The watchdog's factor by default: a period whose RMS error exceeds this many times the
+#: nominal input's, twice in a row, trips it.
+WATCHDOG_K = 1.5
 LAWS = ("repetitive", "learning")
 TABLES = ("nominal_input", "nominal_output", "reference", "feedforward")
 
@@ -79,6 +93,17 @@ class StoredController:
         Their margin.
     settings, source : dict, optional
         The design's settings and what it was designed from.
+    bounds : tuple of float, optional
+        ``(lower, upper)``: the command's limits, clamped to by the runtime (None: none).
+    nominal_rms : float, optional
+        The RMS error of one period with the nominal input, recorded at the design for the
+        watchdog (None: no watchdog).
+    watchdog_k : float, optional
+        The watchdog's factor (default :data:`WATCHDOG_K`).
+    robustness : dict, optional
+        The range of plant change checked (:func:`ehlib.core.robustness.robust_range`).
+    model : dict, optional
+        The periodic model designed on: ``{"A": [[...]], "B": [[...]], "delay": d}``.
 
     Attributes
     ----------
@@ -113,6 +138,11 @@ class StoredController:
     margin: float = 0.02
     settings: dict = field(default_factory=dict)
     source: dict = field(default_factory=dict)
+    bounds: tuple | None = None
+    nominal_rms: float | None = None
+    watchdog_k: float = WATCHDOG_K
+    robustness: dict = field(default_factory=dict)
+    model: dict | None = None
 
     def __post_init__(self):
         if self.law not in LAWS:
@@ -136,6 +166,25 @@ class StoredController:
         if self.law == "repetitive" and n - self.L - self.q_order < 1:
             raise ValueError(f"L: {self.L} plus the Q filter's reach {self.q_order} leaves no "
                              f"causal horizon within the period {n}")
+        if self.bounds is not None:
+            try:
+                low, high = (float(b) for b in self.bounds)
+            except (TypeError, ValueError):
+                raise ValueError(f"bounds: expected (lower, upper), got {self.bounds!r}") from None
+            if not (math.isfinite(low) and math.isfinite(high) and low < high):
+                raise ValueError(f"bounds: expected finite lower < upper, got {self.bounds!r}")
+            self.bounds = (low, high)
+        if self.nominal_rms is not None:
+            value = self.nominal_rms
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
+                    or not math.isfinite(value) or value <= 0:
+                raise ValueError(f"nominal_rms: expected a positive RMS error, got {value!r}")
+            self.nominal_rms = float(value)
+        k = self.watchdog_k
+        if isinstance(k, bool) or not isinstance(k, (int, float, np.floating)) \
+                or not math.isfinite(k) or k <= 1:
+            raise ValueError(f"watchdog_k: expected a factor > 1, got {k!r}")
+        self.watchdog_k = float(k)
 
     @property
     def period(self):
@@ -176,7 +225,11 @@ def controller_to_dict(ctrl):
     data = {"format": FORMAT, "version": VERSION, "law": ctrl.law, "period": ctrl.period,
             "dt": ctrl.dt, "units": None if ctrl.units is None else list(ctrl.units),
             "q_order": ctrl.q_order, "L": ctrl.L, "tables": tables, "radii": list(ctrl.radii),
-            "margin": ctrl.margin, "settings": dict(ctrl.settings), "source": dict(ctrl.source)}
+            "margin": ctrl.margin, "settings": dict(ctrl.settings), "source": dict(ctrl.source),
+            "bounds": None if ctrl.bounds is None else list(ctrl.bounds),
+            "watchdog": None if ctrl.nominal_rms is None else {"nominal_rms": ctrl.nominal_rms,
+                                                               "k": ctrl.watchdog_k},
+            "robustness": dict(ctrl.robustness), "model": ctrl.model}
     data["checksum"] = checksum(data)
     return data
 
@@ -258,6 +311,13 @@ def load_controller_file(path):
         data = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ControllerFileError(f"{source}: not a controller file (not JSON: {exc})") from None
+    return controller_from_dict(data, source)
+
+
+def controller_from_dict(data, source="data"):
+    """The :class:`StoredController` a dict of a controller file's content describes, every
+    field and the checksum checked (:func:`load_controller_file`; ``source`` names it in the
+    errors)."""
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ControllerFileError(f"{source}: not an ehlib controller file (no \"format\": "
                                   f"\"{FORMAT}\"; a model file? design a controller from it)")
@@ -290,6 +350,13 @@ def load_controller_file(path):
     width = len(weights[0]) if isinstance(weights, list) and weights and \
         isinstance(weights[0], list) else 0
     W = _table(tables, "weights", (period, width), source) if width else np.zeros((period, 0))
+    watchdog = data.get("watchdog")
+    if watchdog is not None and not isinstance(watchdog, dict):
+        raise ControllerFileError(f"{source}: watchdog: expected {{\"nominal_rms\": e, \"k\": "
+                                  f"k}} or null")
+    for name in ("robustness", "model"):
+        if data.get(name) is not None and not isinstance(data.get(name), dict):
+            raise ControllerFileError(f"{source}: {name}: expected an object")
     try:
         ctrl = StoredController(law=law, W=W, L=L, q_order=q_order,
                                 dt=None if dt is None else float(dt),
@@ -297,7 +364,14 @@ def load_controller_file(path):
                                 radii=list(data.get("radii", [])),
                                 margin=float(data.get("margin", 0.02)),
                                 settings=dict(data.get("settings", {})),
-                                source=dict(data.get("source", {})), **arrays)
+                                source=dict(data.get("source", {})),
+                                bounds=data.get("bounds"),
+                                nominal_rms=None if watchdog is None
+                                else watchdog.get("nominal_rms"),
+                                watchdog_k=WATCHDOG_K if watchdog is None
+                                else watchdog.get("k", WATCHDOG_K),
+                                robustness=dict(data.get("robustness") or {}),
+                                model=data.get("model"), **arrays)
     except ValueError as exc:
         raise ControllerFileError(f"{source}: {exc}") from None
     try:

@@ -79,14 +79,16 @@ def _robust_spread(x, scale):
     """1.4826 times the median absolute deviation of ``x``, at least a millionth of ``scale``
     (a log without noise has none)."""
     spread = 1.4826 * float(np.median(np.abs(x - np.median(x))))
-    return max(spread, 1e-6 * scale, 1e-300)
+    return max(spread, 1e-4 * scale, 1e-300)
 
 
 def isolated_outliers(y, period, threshold=OUTLIER):
     """The samples of ``y`` that lie more than ``threshold`` robust standard deviations off
     both the median of their point over the periods and the mean of their two neighbours: a
     spike, not a transient (which its neighbours follow) nor a feature of the cycle (which
-    every period repeats).
+    every period repeats). The first period is not searched (it may hold the transient of the
+    machine's start, which a log from rest has), and neither spread is taken below a
+    ten-thousandth of the signal's range (a log without noise has none).
 
     Parameters
     ----------
@@ -115,9 +117,9 @@ def isolated_outliers(y, period, threshold=OUTLIER):
     >>> from ehlib.files.logs import isolated_outliers
     >>> y = np.tile(np.sin(np.linspace(0, 6.28, 20)), 5)
     >>> y += 0.01 * np.random.default_rng(0).standard_normal(100)
-    >>> y[47] += 50.0                                   # a glitch
+    >>> y[67] += 50.0                                   # a glitch
     >>> isolated_outliers(y, 20)[0]
-    array([47])
+    array([67])
     """
     y = np.asarray(y, dtype=float)
     period = integer("period", period, low=1)
@@ -137,6 +139,7 @@ def isolated_outliers(y, period, threshold=OUTLIER):
     z = np.abs(off_nominal) / _robust_spread(off_nominal, scale)
     z_local = np.abs(off_neighbours) / _robust_spread(off_neighbours, scale)
     found = np.flatnonzero((z > threshold) & (z_local > threshold))
+    found = found[found >= period]          # the first period may hold the start's transient
     return found, z[found]
 
 

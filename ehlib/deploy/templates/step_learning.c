@@ -1,3 +1,2 @@
-    s->k = k + 1;
-    (void)measured_output;
-    return NOMINAL_INPUT[j] * NOMINAL_INPUT_SCALE + FEEDFORWARD[j] * FEEDFORWARD_SCALE;
+    (void)error;
+    return CLAMP(s, NOMINAL(s, j) + FF(s, j));
