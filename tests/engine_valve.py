@@ -33,7 +33,7 @@ LIFT = 5e-3                         # m
 NOISE = 0.02 * LIFT                 # m: 2% of the output's peak-to-peak
 DRIFT = 0.10                        # of the gain over DRIFT_CYCLES
 DRIFT_CYCLES = 60
-K_STATIC = 1.0e-3                   # m/V: the mean static gain
+K_STATIC = 1.6e-3                   # m/V: the mean static gain
 TAU = 0.8e-3                        # s: the valve lag
 ZETA = 0.12
 #: The true discrete structure: na 3 (three states), nb 2 (relative degree 3, zero-order hold),

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import ident, learning, repetitive, stability, validation
+from ..core import robustness as robust
 from ..core.checks import integer, number
 from ..core.fixed_point import quantised
 from ..core.ident import PeriodicARXModel
@@ -36,7 +37,7 @@ from ..core.instrumental import fit_periodic_iv
 from ..core.structure_by_prediction import METHODS, choose_by_prediction
 from ..deploy import export as exporting
 from ..files import logs, model_files
-from ..files.controller_files import StoredController, save_controller
+from ..files.controller_files import WATCHDOG_K, StoredController, save_controller
 from ..files.csv_tables import LogError
 from ..files.model_files import load_model, save_model
 from ..files.nominal_files import read_nominal, write_nominal
@@ -329,13 +330,17 @@ class Designed:
 IMPLAUSIBLE = 10.0
 
 
-def _plausible_reference(r, y, reference, what):
-    """Warn when the reference ``r`` spans more than :data:`IMPLAUSIBLE` times the range of
-    ``y`` (``what`` it is): a reference in other units than the output's."""
+def _plausible_reference(r, y, reference, what, refuse=False):
+    """Warn (or, with ``refuse``, refuse) when the reference ``r`` spans more than
+    :data:`IMPLAUSIBLE` times the range of ``y`` (``what`` it is): a reference in other units
+    than the output's."""
     span, seen = float(np.ptp(r)), float(np.ptp(y))
     if seen > 0 and span > IMPLAUSIBLE * seen:
-        warnings.warn(f"{reference}: the reference spans {span:.3g}, {span / seen:.0f} times "
-                      f"{what} ({seen:.3g}): in the output's units?", stacklevel=3)
+        message = (f"{reference}: the reference spans {span:.3g}, {span / seen:.0f} times "
+                   f"{what} ({seen:.3g}): in the output's units?")
+        if refuse:
+            raise ValueError(message + " (a reference is the output itself, in its units)")
+        warnings.warn(message, stacklevel=3)
 
 
 def _band_basis(N, band):
@@ -362,23 +367,66 @@ def _plant(path, period, model_path, periodic=True):
     return other
 
 
+def _require(require):
+    """``{"gain": (lo, hi), "timescale": (lo, hi)}`` from ``"gain=0.8:1.2,timescale=0.8:1.2"``
+    (or that dict), each range around 1."""
+    if require is None:
+        return {}
+    if isinstance(require, dict):
+        items = list(require.items())
+    else:
+        items = []
+        for part in str(require).split(","):
+            name, _, span = part.partition("=")
+            low, _, high = span.partition(":")
+            try:
+                items.append((name.strip(), (float(low), float(high))))
+            except ValueError:
+                raise ValueError(f"require: expected gain=LO:HI,timescale=LO:HI, got "
+                                 f"{require!r}") from None
+    out = {}
+    for name, (low, high) in items:
+        if name not in ("gain", "timescale"):
+            raise ValueError(f"require: expected gain and/or timescale, got {name!r}")
+        if not 0 < low <= 1 <= high:
+            raise ValueError(f"require: the {name} range {low:g}:{high:g} must hold 1")
+        out[name] = (float(low), float(high))
+    return out
+
+
+def _consistent(model, other, model_path, plant_path):
+    """A plant model of another sample time or units than the model: an error naming both."""
+    for name in ("dt", "units"):
+        a, b = getattr(model, name), getattr(other, name)
+        if a is not None and b is not None and a != b:
+            raise ValueError(f"{plant_path}: {name} {b!r}, but {model_path} has {a!r}: models "
+                             f"of one machine at one speed have one sample time and units")
+
+
 def design(model_path, reference, out, nominal="model", q_order=4, plant=None, margin=MARGIN,
-           law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output"):
+           law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output", gain=1.0,
+           bounds=None, require=None, watchdog=WATCHDOG_K, robustness=True):
     """Design a controller on a model file for a reference and write it, if it passes.
 
-    The repetitive law: the controller of eq. (15) on the model and its feedforward by offline
-    simulation of it (:func:`ehlib.core.repetitive.feedforward`), checked by the lifted radius of
-    eq. (16) on the model and on ``plant``. The learning law: the norm-optimal learning in the
-    harmonics 0 .. ``band`` (:class:`ehlib.core.learning.NormOptimalILC`), its first input the one
-    :data:`FIRST_TRIALS` trials reach on the model, checked by its trial-to-trial radius on the
-    model and on ``plant``. Written only when every radius is ``stable`` (below ``1 - margin``).
+    The repetitive law: the controller of eq. (15) on the model (its update ``gain``) and its
+    feedforward by offline simulation of it (:func:`ehlib.core.repetitive.feedforward`, within
+    ``bounds``), checked by the lifted radius of eq. (16) on the model and on ``plant``. The
+    learning law: the norm-optimal learning in the harmonics 0 .. ``band``
+    (:class:`ehlib.core.learning.NormOptimalILC`), its first input the one :data:`FIRST_TRIALS`
+    trials reach on the model, checked by its trial-to-trial radius on the model and on
+    ``plant``. Both: the range of plant gain and time scale over which the radius stays below
+    ``1 - margin`` (:func:`ehlib.core.robustness.robust_range`), refused when it does not cover
+    ``require``; the nominal input's RMS error recorded for the runtime's watchdog. Written only
+    when every radius is ``stable`` (below ``1 - margin``) and the range is as required.
 
     Parameters
     ----------
     model_path : str or pathlib.Path
         The periodic model file (its delay at least 1).
     reference : str or pathlib.Path
-        The reference table (:func:`ehlib.files.logs.read_reference`), in the output's units.
+        The reference table (:func:`ehlib.files.logs.read_reference`), in the output's units;
+        one that spans more than :data:`IMPLAUSIBLE` times the nominal output is refused
+        (another unit?).
     out : str or pathlib.Path
         The controller file to write.
     nominal : str, optional
@@ -397,6 +445,17 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         The learning's penalty and step.
     scheduling : {"output", "input"}, optional
         Eq. (15)'s scheduling (:class:`ehlib.core.repetitive.RepetitiveController`).
+    gain : float, optional
+        The repetitive update gain in (0, 2) (default 1: eq. 15).
+    bounds : tuple of float, optional
+        ``(lower, upper)``: the command's limits; the feedforward is learnt within them and
+        the runtime clamps to them.
+    require : str or dict, optional
+        ``"gain=LO:HI,timescale=LO:HI"``: the plant change the design must be stable over.
+    watchdog : float, optional
+        The watchdog's factor k (default 1.5); 0 or None: no watchdog.
+    robustness : bool, optional
+        Compute the range of plant change (default True; required by ``require``).
 
     Returns
     -------
@@ -405,14 +464,25 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     Raises
     ------
     ValueError
-        A bad file or argument: a model with delay 0, a time-invariant model, another period
-        in the plant, the reference or the nominal, a learning law without a band.
+        A bad file or argument: a model with delay 0, a time-invariant model, another period,
+        sample time or units in the plant, another period in the reference or the nominal, a
+        reference in other units, a learning law without a band, a nominal outside the bounds.
     """
     if law not in ("repetitive", "learning"):
         raise ValueError(f"law: expected 'repetitive' or 'learning', got {law!r}")
     if law == "repetitive" and band is not None:
         raise ValueError("band: the repetitive law has no band (it is the learning law's, "
                          "--law learning)")
+    required = _require(require)
+    if required and not robustness:
+        raise ValueError("require: needs the range of plant change (robustness=True)")
+    if watchdog not in (None, 0):
+        watchdog = number("watchdog", watchdog, low=1, low_open=True)
+    if bounds is not None:
+        low, high = (float(b) for b in bounds)
+        if not low < high:
+            raise ValueError(f"bounds: expected LO < HI, got {bounds!r}")
+        bounds = (low, high)
     model = load_model(model_path)
     if not isinstance(model, PeriodicARXModel):
         raise ValueError(f"{model_path}: a time-invariant model: fit the periodic model (the "
@@ -423,58 +493,90 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
                          f"that output; fit with --delay 1 or more")
     N = model.period
     other = None if plant is None else _plant(plant, N, model_path)
+    if other is not None:
+        _consistent(model, other, model_path, plant)
     r = quantised(logs.read_reference(reference, N))
     n, source = _nominal(nominal, N, model_path=model_path)
     u_nom, y_nom = quantised(n.input), quantised(n.output)
-    _plausible_reference(r, y_nom, reference, "the nominal output")
+    _plausible_reference(r, y_nom, reference, "the nominal output", refuse=True)
+    if bounds is not None and (u_nom.min() < bounds[0] or u_nom.max() > bounds[1]):
+        raise ValueError(f"bounds: the nominal input spans {u_nom.min():.4g} .. "
+                         f"{u_nom.max():.4g}, outside {bounds[0]:g} .. {bounds[1]:g}")
     r_delta = r - y_nom
+    nominal_rms = float(np.sqrt(np.mean(r_delta ** 2)))
     names = (pathlib.Path(model_path).name, None if plant is None else pathlib.Path(plant).name)
     common = dict(nominal_input=u_nom, nominal_output=y_nom, reference=r, dt=model.dt,
-                  units=model.units, margin=float(margin),
+                  units=model.units, margin=float(margin), bounds=bounds,
+                  nominal_rms=nominal_rms if watchdog not in (None, 0) and nominal_rms > 0
+                  else None, watchdog_k=WATCHDOG_K if watchdog in (None, 0) else watchdog,
+                  model={"A": model.A.tolist(), "B": model.B.tolist(), "delay": model.delay},
                   source={"model": names[0], "plant": names[1],
                           "reference": pathlib.Path(reference).name, "nominal": source})
-    details = {}
+    details = {"nominal_rms": nominal_rms}
+    deviation_bounds = None if bounds is None else (bounds[0] - u_nom, bounds[1] - u_nom)
     if law == "repetitive":
         controller = repetitive.RepetitiveController(model, q_order=q_order,
-                                                     scheduling=scheduling)
-        ff, run = repetitive.feedforward(model, r_delta, controller=controller)
+                                                     scheduling=scheduling, gain=gain)
+        ff, run = repetitive.feedforward(model, r_delta, controller=controller,
+                                         bounds=deviation_bounds)
+        if bounds is not None:
+            ff = quantised(np.clip(u_nom + ff, bounds[0], bounds[1]) - u_nom)
         radii = [stability.repetitive_radius(controller, None, names[0], margin)]
         if other is not None:
             radii.append(stability.repetitive_radius(controller, other, names[1], margin))
-        ctrl = StoredController(law="repetitive", feedforward=ff, W=controller.W, L=controller.L,
-                                q_order=controller.q_half, radii=[x.as_dict() for x in radii],
-                                settings={"scheduling": scheduling,
-                                          "feedforward_cycles": int(run.cycles_total)}, **common)
-        details = {"feedforward_converged": bool(run.converged),
-                   "feedforward_cycles": int(run.cycles_total),
-                   "model_error_rms": float(np.sqrt(np.mean(run.error[-1] ** 2)))}
+        radius_on = robust.repetitive_radius_on(controller)
+        details.update({"feedforward_converged": bool(run.converged),
+                        "feedforward_cycles": int(run.cycles_total),
+                        "model_error_rms": float(np.sqrt(np.mean(run.error[-1] ** 2))),
+                        "noise_fed_back": robust.noise_gain(controller), "gain": float(gain)})
+        settings = {"scheduling": scheduling, "feedforward_cycles": int(run.cycles_total),
+                    "gain": float(gain), "noise_fed_back": details["noise_fed_back"]}
         refused = None if run.converged else (
             f"the feedforward did not settle in {run.cycles_total} periods on the model")
+        stored = dict(feedforward=ff, W=controller.W, L=controller.L, q_order=controller.q_half)
     else:
         if band is None:
             raise ValueError("band: the learning law needs its band (--band H): without one its "
                              "convergence cannot be checked")
+        if gain != 1.0:
+            raise ValueError("gain: the repetitive law's update gain (the learning law has "
+                             "--step)")
         G = learning.lifted_operator(model)
         law_ = learning.NormOptimalILC(G, mu=mu, step=step, basis=_band_basis(N, band))
         u = np.zeros(N)
         for _ in range(FIRST_TRIALS):
             u = law_.update(u, r_delta - G @ u)
+        if bounds is not None:
+            u = np.clip(u_nom + u, bounds[0], bounds[1]) - u_nom
         radii = [stability.learning_radius(law_, None, names[0], margin)]
         if other is not None:
             radii.append(stability.learning_radius(law_, learning.lifted_operator(other),
                                                    names[1], margin))
-        ctrl = StoredController(law="learning", feedforward=quantised(u), W=np.zeros((N, 0)), L=0,
-                                q_order=0, radii=[x.as_dict() for x in radii],
-                                settings={"band": int(band), "mu": float(mu),
-                                          "step": float(step), "first_trials": FIRST_TRIALS},
-                                **common)
-        details = {"model_error_rms": float(np.sqrt(np.mean((r_delta - G @ u) ** 2)))}
+
+        def radius_on(p):
+            return law_.spectral_radius(learning.lifted_operator(p))
+
+        details["model_error_rms"] = float(np.sqrt(np.mean((r_delta - G @ u) ** 2)))
+        settings = {"band": int(band), "mu": float(mu), "step": float(step),
+                    "first_trials": FIRST_TRIALS}
         refused = None
+        stored = dict(feedforward=quantised(u), W=np.zeros((N, 0)), L=0, q_order=0)
     unstable = [x for x in radii if x.verdict != "stable"]
     if unstable and refused is None:
         refused = "; ".join(f"{x.verdict} on {x.on} ({x.name}: "
                             f"{stability.radius_text(x.value)}, margin {x.margin:g})"
                             for x in unstable)
+    found = robust.robust_range(radius_on, model, margin) if robustness else None
+    if found is not None:
+        details["robustness"] = found
+        short = [f"{kind} {lo:g}:{hi:g}" for kind, (lo, hi) in required.items()
+                 if not found.covers(kind, lo, hi)]
+        if short and refused is None:
+            refused = (f"the range of plant change is smaller than required ({', '.join(short)}:"
+                       f" {found.text()}); a lower --gain widens it")
+    ctrl = StoredController(law=law, radii=[x.as_dict() for x in radii], settings=settings,
+                            robustness={} if found is None else found.as_dict(), **stored,
+                            **common)
     path = None if refused else save_controller(ctrl, out)
     return Designed(ctrl=ctrl, radii=radii, accepted=refused is None, reason=refused or "",
                     path=path, nominal_source=source, details=details)

@@ -103,6 +103,19 @@ def _arguments(name, p):
                        help="the learning's band: harmonics 0..H (--law learning)")
         p.add_argument("--mu", type=float, default=1e-2, help="the learning's penalty (0.01)")
         p.add_argument("--step", type=float, default=0.5, help="the learning's step (0.5)")
+        p.add_argument("--gain", type=float, default=1.0,
+                       help="the repetitive update gain in (0, 2) (default 1, eq. 15): lower "
+                            "feeds back less noise and widens the range of plant change")
+        p.add_argument("--bounds", type=bounds, default=None,
+                       help="LO,HI: the command's limits (the feedforward learnt within them, "
+                            "the runtime clamps to them)")
+        p.add_argument("--require", default=None,
+                       help="gain=LO:HI,timescale=LO:HI: refuse a design whose range of plant "
+                            "change is smaller")
+        p.add_argument("--watchdog", type=float, default=1.5,
+                       help="the runtime falls back to the nominal input when two periods in a "
+                            "row exceed K times the nominal input's RMS error (default 1.5; 0: "
+                            "none)")
         p.add_argument("--out", required=True, help="the controller file to write (JSON)")
     elif name == "check":
         p.add_argument("model", help="a model file written by `fit` or model.save")
@@ -181,6 +194,7 @@ def _unit(model, index):
     return f" {model.units[index]}" if getattr(model, "units", None) else ""
 
 
+
 def _nominal(args):
     n = commands.nominal(args.csv, args.period, args.out)
     print(f"nominal of {args.csv}: {n.period} points, the periodic mean over {n.periods} periods; "
@@ -210,14 +224,26 @@ def _validate(args):
 def _design(args):
     done = commands.design(args.model, args.reference, args.out, nominal=args.nominal,
                            q_order=args.q_order, plant=args.plant, margin=args.margin,
-                           law=args.law, band=args.band, mu=args.mu, step=args.step)
+                           law=args.law, band=args.band, mu=args.mu, step=args.step,
+                           gain=args.gain, bounds=args.bounds, require=args.require,
+                           watchdog=args.watchdog)
     print(f"design: {args.law} law on {args.model} (nominal: {done.nominal_source})")
     for radius in done.radii:
         print("  " + radius.text())
+    if "robustness" in done.details:
+        print(f"  range of plant change: {done.details['robustness'].text()} (on the model)")
     if args.law == "repetitive":
         settled = "settled" if done.details["feedforward_converged"] else "did not settle"
         print(f"  feedforward: {settled} in {done.details['feedforward_cycles']} periods on the "
               f"model")
+        print(f"  update gain {args.gain:g}: the loop feeds back "
+              f"{done.details['noise_fed_back']:.2f} times the sensor's noise into the output "
+              f"(on the model)")
+    watch = done.ctrl.nominal_rms
+    print(f"  watchdog: " + ("none" if watch is None else
+                             f"falls back to the nominal input when two periods in a row exceed "
+                             f"{done.ctrl.watchdog_k:g} x {watch:.4g}{_unit(done.ctrl, 1)} RMS "
+                             f"(the nominal input's error)"))
     if not done.accepted:
         print(f"refused: {done.reason}; nothing written")
         return 1

@@ -172,6 +172,11 @@ class RepetitiveController:
         (default 4, eq. 15; 0 leaves the filter out).
     scheduling : {"output", "input"}, optional
         Which point's coefficients act on which sample (module docstring; default "output").
+    gain : float, optional
+        The repetitive update gain g in (0, 2): the weights times g, :math:`w(k) = g\, q^L
+        M_{s(k)} e(k)` (default 1, eq. 15). Below 1 the loop learns more slowly and feeds
+        less of the sensor's noise back (:func:`ehlib.core.robustness.noise_gain`), and it
+        stays stable over a wider range of plant gain.
 
     Attributes
     ----------
@@ -217,8 +222,9 @@ class RepetitiveController:
     1.0
     """
 
-    def __init__(self, model, period=None, q_order=4, scheduling="output"):
+    def __init__(self, model, period=None, q_order=4, scheduling="output", gain=1.0):
         q_order = integer("q_order", q_order, low=0)
+        gain = number("gain", gain, low=0, high=2, low_open=True, high_open=True)
         if isinstance(model, ARXModel):
             if period is None:
                 raise ValueError("period: needed with a time-invariant model")
@@ -240,7 +246,20 @@ class RepetitiveController:
         if scheduling not in ("output", "input"):
             raise ValueError(f"scheduling: expected 'output' or 'input', got {scheduling!r}")
         self.scheduling = scheduling
-        self.W = quantised(self._weights())
+        self.gain = gain
+        self.W = quantised(self._weights() if gain == 1.0 else gain * self._weights())
+
+    def with_weights(self, W):
+        """A copy of this controller with the weights ``W`` (of the same shape) instead of its
+        own: a scheduled controller between designs of one structure
+        (:func:`ehlib.core.robustness.scheduled_radii`)."""
+        W = np.asarray(W, dtype=float)
+        if W.shape != self.W.shape or not np.all(np.isfinite(W)):
+            raise ValueError(f"W: expected a finite table of shape {self.W.shape}")
+        other = object.__new__(RepetitiveController)
+        other.__dict__.update(self.__dict__)
+        other.W = W
+        return other
 
     def _weights(self):
         """W[k, l]: weight of e(k + L - l) in the correction w(k), for each phase k of the period."""
@@ -300,7 +319,7 @@ class LoopResult:
         return self.error.shape[0]
 
 
-def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None):
+def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None, bounds=None):
     """Run the repetitive loop for ``n_cycles`` periods against a plant.
 
     ``advance(k0, delta_in)`` applies the block of input deviations starting at sample ``k0`` and
@@ -321,6 +340,11 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None):
         Number of periods to run, >= 1.
     feedforward : array_like, shape (N,), optional
         A fixed input deviation added to the repetitive input (default zero).
+    bounds : tuple of array_like, optional
+        ``(lower, upper)``, each a number or N values: limits of the total input deviation at
+        each point. The input is clipped to them and the repetitive memory keeps what was
+        applied (``u_rep = clipped input - feedforward``: anti-windup), as the runtime does
+        with a controller's bounds (default None: no limits).
 
     Returns
     -------
@@ -364,6 +388,15 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None):
     if int(n_cycles) != n_cycles or n_cycles < 1:
         raise ValueError(f"n_cycles: must be a positive integer, got {n_cycles}")
     callable_("advance", advance)
+    if bounds is not None:
+        try:
+            lower = np.broadcast_to(np.asarray(bounds[0], dtype=float), (N,))
+            upper = np.broadcast_to(np.asarray(bounds[1], dtype=float), (N,))
+        except (TypeError, ValueError, IndexError):
+            raise ValueError(f"bounds: expected (lower, upper), each a number or {N} "
+                             f"values") from None
+        if np.any(np.isnan(lower)) or np.any(np.isnan(upper)) or np.any(lower >= upper):
+            raise ValueError("bounds: expected lower < upper at every point, no NaN")
     total = int(n_cycles) * N
     e = np.zeros(total)
     y = np.zeros(total)
@@ -377,6 +410,11 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None):
         u_rep[k0:k1] = controller.inputs(u_rep, w, k0, k1)
         j = np.arange(k0, k1) % N
         u_all[k0:k1] = ff[j] + u_rep[k0:k1]
+        if bounds is not None:
+            clipped = np.minimum(np.maximum(u_all[k0:k1], lower[j]), upper[j])
+            moved = clipped != u_all[k0:k1]
+            u_all[k0:k1] = clipped
+            u_rep[k0:k1] = np.where(moved, clipped - ff[j], u_rep[k0:k1])
         y[k0:k1] = _advanced(advance, k0, u_all[k0:k1])
         e[k0:k1] = r_delta[j] - y[k0:k1]
         w_to = max(w_done, k1 - controller.L)
@@ -452,7 +490,7 @@ def rig_deviation_plant(rig, in_nom, x_nom):
     return advance
 
 
-def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
+def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None, bounds=None):
     """Feedforward input by offline simulation of the repetitive controller on ``model``.
 
     Runs the controller for ``model`` (or the given ``controller``) on the model itself with the
@@ -475,6 +513,9 @@ def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
         peak (default 1e-3).
     controller : RepetitiveController, optional
         The controller to simulate (default ``RepetitiveController(model, period=N)``).
+    bounds : tuple, optional
+        Limits of the input deviation (:func:`run_repetitive`): the feedforward learnt within
+        them, and clipped to them.
 
     Returns
     -------
@@ -512,7 +553,8 @@ def feedforward(model, r_delta, max_cycles=400, tol=1e-3, controller=None):
     controller = RepetitiveController(model, period=period) if controller is None else controller
     n = 20
     while True:
-        res = run_repetitive(model_plant(model, n * period), controller, r_delta, n)
+        res = run_repetitive(model_plant(model, n * period), controller, r_delta, n,
+                             bounds=bounds)
         change = np.max(np.abs(res.input[-1] - res.input[-2]))
         peak = max(np.max(np.abs(res.input[-1])), 1e-300)
         if change <= tol * peak or n >= max_cycles:
