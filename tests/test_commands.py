@@ -90,11 +90,13 @@ def test_validate_gives_one_step_and_free_run_fit_on_a_second_log(tmp_path, caps
                          "--order", 3, "--delay", 2, "--out", tmp_path / "m.json")
     assert status == 0, err
     status, out, err = run(capsys, "validate", tmp_path / "m.json", "--csv", tmp_path / "b.csv",
-                           "--json")
+                           "--json", "--per-point", tmp_path / "points.csv")
     assert status == 0, err
     result = json.loads(out.strip().splitlines()[-1])
     assert {"free_run_fit_pct", "one_step_rms", "one_step_fit_pct", "free_run_rms"} <= set(result)
-    assert len(result["per_point"]["free_run_fit_pct"]) == PERIOD
+    assert len(out.strip().splitlines()[-1]) < 2000          # issue 35: not every point's figures
+    assert result["per_point_range"]["free_run_fit_pct"]["lowest"] <= result["free_run_fit_pct"]
+    assert len((tmp_path / "points.csv").read_text().splitlines()) == PERIOD + 1
     assert 90 < result["free_run_fit_pct"] <= 100
     assert result["one_step_fit_pct"] >= result["free_run_fit_pct"] - 1e-9
     # a structure below the truth fits worse on the second log
@@ -120,7 +122,9 @@ def test_check_names_each_radius_and_says_undecided_within_its_margin(tmp_path, 
     learning = [r for r in result["radii"] if r["law"] == "learning"]
     assert learning and all(r["verdict"] == "undecided" for r in learning)   # no band: 1 - tiny
     assert all("trial" in r["name"] and "eq. 16" not in r["name"] for r in learning)
-    assert status == 1
+    # issue 35: the learning's radius without a band decides nothing, and no longer fails a
+    # check whose every repetitive radius is stable (a trap in a CI gate)
+    assert status == 0 and "decides nothing and is left out of the verdict" in out
     status, out, err = run(capsys, "check", tmp_path / "m.json", "--plant", tmp_path / "p.json",
                            "--band", 4, "--margin", 0.01, "--json")
     result = json.loads(out.strip().splitlines()[-1])

@@ -159,7 +159,7 @@ def test_design_refuses_a_radius_within_its_margin_and_writes_nothing(tmp_path, 
     assert not (tmp_path / "no.json").exists()
 
 
-def test_learn_keeps_the_next_input_within_its_bounds_and_refuses_them_with_a_band(tmp_path,
+def test_learn_keeps_the_next_input_within_its_bounds_with_a_band_or_without(tmp_path,
                                                                                     capsys):
     model, _ = designed(tmp_path)
     table = np.full(PERIOD, 0.2)
@@ -172,8 +172,10 @@ def test_learn_keeps_the_next_input_within_its_bounds_and_refuses_them_with_a_ba
     nxt = np.loadtxt(tmp_path / "next.csv", delimiter=",", skiprows=1)[:, 1]
     assert np.all((nxt >= 0.15) & (nxt <= 0.25)) and np.ptp(nxt) > 0
     capsys.readouterr()
-    assert main(args + ["--bounds", "0,1", "--band", "3"]) == 2
-    assert capsys.readouterr().err.startswith("error: bounds:")
+    # issue 35: bounds combine with a band (they were refused together)
+    assert main(args + ["--bounds", "0.15,0.25", "--band", "3"]) == 0
+    nxt = np.loadtxt(tmp_path / "next.csv", delimiter=",", skiprows=1)[:, 1]
+    assert np.all((nxt >= 0.15 - 1e-12) & (nxt <= 0.25 + 1e-12)) and np.ptp(nxt) > 0
 
 
 def test_a_time_invariant_model_keeps_its_nominal(tmp_path):

@@ -218,8 +218,12 @@ def test_a_banded_law_learns_only_within_its_band_and_is_the_restricted_optimum(
     np.testing.assert_allclose(du, F @ a, rtol=0, atol=1e-5 * np.max(np.abs(du)))
     assert law.basis is F or np.array_equal(law.basis, F)
     assert law.trial_map().shape == (7, 7)
-    with pytest.raises(ValueError, match="^bounds: not available with a basis"):
-        learning.NormOptimalILC(G, basis=F, bounds=(-1, 1))
+    # issue 35: bounds combine with a band: the change stays in the band, the input within them
+    top = 0.5 * float(np.max(np.abs(du)))
+    bounded = learning.NormOptimalILC(G, mu=1e-2, step=1.0, basis=F, bounds=(-top, top))
+    limited = bounded.update(np.zeros(20), e)
+    assert np.all(np.abs(limited) <= top * (1 + 1e-9))
+    np.testing.assert_allclose(F @ (F.T @ limited), limited, atol=1e-9 * top)
     with pytest.raises(ValueError, match="^basis: its columns must be orthonormal"):
         learning.NormOptimalILC(G, basis=2 * F)
     with pytest.raises(ValueError, match=r"^basis: expected a finite \(20, m\) matrix"):

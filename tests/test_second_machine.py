@@ -152,7 +152,7 @@ def test_negative_bounds_need_no_equals_sign_and_a_reference_in_other_units_is_w
         f"{a!r},{b!r}" for a, b in zip(np.tile(table, 3).tolist(), y.tolist())) + "\n")
     args = ["learn", fitted / "m.json", "--log", fitted / "trial.csv", "--out", fitted / "n.csv"]
     status, _, err = run(capsys, *args, "--reference", fitted / "ref.csv", "--bounds",
-                         "-1e-3,1e-3")
+                         "-1e-3,1e-3", "--band", 3)      # issue 35: learn without a band refuses
     assert status == 0, err
     assert "spans" not in err
     big = fitted / "ref_big.csv"

@@ -26,14 +26,16 @@ COMMANDS = {
                           "learning law), checked and written"),
     "check": ("machine", "the radii of the controllers designed on a model, by their names, with "
                          "their verdicts"),
-    "export": ("machine", "a controller as integer tables: C, JSON or CSV"),
+    "family": ("machine", "join controllers designed at several speeds into one that schedules "
+                          "between them, its scheduled loop checked"),
+    "export": ("machine", "a controller (or a family) as integer tables: C, JSON or CSV"),
     "learn": ("machine", "the next trial's input from a measured trial (norm-optimal learning)"),
     "study": ("study", "run a study on the Dask engine into a folder that keeps every finished "
                        "job (the same command resumes)"),
 }
 
 DESCRIPTION = ("Command line: the book's experiments (baseline, reproduce) and your own "
-               "machine's job (nominal, fit, validate, design, check, export, learn); "
+               "machine's job (nominal, fit, validate, design, check, family, export, learn); "
                "`python -m ehlib COMMAND --help` for one command.")
 
 

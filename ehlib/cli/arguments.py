@@ -56,6 +56,19 @@ def bounds(text):
     return low, high
 
 
+def member(text):
+    """``SPEED=CTRL.json``: a family's member (an argparse type): ``(speed, path)``."""
+    speed, _, path = text.partition("=")
+    try:
+        value = float(speed)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected SPEED=CTRL.json, got {text!r}") from None
+    if not path or not value > 0:
+        raise argparse.ArgumentTypeError(f"expected SPEED=CTRL.json with a speed > 0, got "
+                                         f"{text!r}")
+    return value, path
+
+
 def reported(func, args):
     """``func(args)``'s exit status, with every warning it raised printed as ``warning: ...`` and
     an error in the arguments or the files given (a ``ValueError`` or ``OSError``) printed as

@@ -37,7 +37,9 @@ from ..core.instrumental import fit_periodic_iv
 from ..core.structure_by_prediction import METHODS, choose_by_prediction
 from ..deploy import export as exporting
 from ..files import logs, model_files
-from ..files.controller_files import WATCHDOG_K, StoredController, save_controller
+from ..files.controller_files import (WATCHDOG_K, StoredController, load_controller_file,
+                                     save_controller)
+from ..files.family_files import ControllerFamily, save_family
 from ..files.csv_tables import LogError
 from ..files.model_files import load_model, save_model
 from ..files.nominal_files import read_nominal, write_nominal
@@ -244,7 +246,8 @@ def validate(model_path, csv, nominal="model", period=None):
     csv : str or pathlib.Path
         The log it was not fitted on.
     nominal : str, optional
-        The nominal subtracted from the log (module docstring; default ``"model"``).
+        The nominal subtracted from the log (module docstring; default ``"model"``); ``"none"``
+        is refused for a model whose file keeps a nominal (its fit would flatter it).
     period : int, optional
         N, for a time-invariant model.
 
@@ -262,6 +265,10 @@ def validate(model_path, csv, nominal="model", period=None):
     """
     model = load_model(model_path)
     N = _period_of(model, period, model_path)
+    if nominal == "none" and model_files.load_nominal(model_path) is not None:
+        raise ValueError(f"nominal: 'none' scores the raw log against {model_path}, a model of "
+                         f"deviations about the nominal its file keeps: its fit would count the "
+                         f"nominal's own swing as reproduced; use --nominal model (the default)")
     u, y = logs.read_log(csv, N)
     n, source = _nominal(nominal, N, u, y, model_path, log=csv)
     du, dy = n.deviations(u, y)
@@ -307,6 +314,119 @@ def check(model_path, plants=(), band=None, margin=MARGIN, q_order=4, mu=1e-2, s
                               margin=margin, q_order=q_order,
                               name=pathlib.Path(model_path).name)
     return result["radii"]
+
+
+def plant_range(model_path, q_order=4, gain=1.0, margin=MARGIN, period=None):
+    """The range of plant gain and time scale over which the repetitive controller of eq. (15)
+    designed on a model file (Q of ``q_order``, update ``gain``) keeps its lifted radius below
+    ``1 - margin`` (:func:`ehlib.core.robustness.robust_range`).
+
+    Parameters
+    ----------
+    model_path : str or pathlib.Path
+        The model file.
+    q_order : int, optional
+        The Q filter's order (4).
+    gain : float, optional
+        The update gain (1).
+    margin : float, optional
+        The margin.
+    period : int, optional
+        N, for a time-invariant model.
+
+    Returns
+    -------
+    ehlib.core.robustness.RobustRange
+
+    Raises
+    ------
+    ValueError
+        A bad model file or argument.
+    """
+    model = load_model(model_path)
+    period = _period_of(model, period, model_path)
+    if not isinstance(model, PeriodicARXModel):
+        model = PeriodicARXModel.from_lti(model, period)
+    controller = repetitive.RepetitiveController(model, q_order=q_order, gain=gain)
+    return robust.robust_range(robust.repetitive_radius_on(controller), model, margin)
+
+
+def decisive(radii):
+    """The radii that decide a check: all but the learning's without a band (1 up to rounding
+    by construction, so ``undecided`` whatever the model)."""
+    return [r for r in radii if not (r.law == "learning" and "(no band)" in r.name)]
+
+
+def _stored_controller(stored):
+    """The :class:`ehlib.core.repetitive.RepetitiveController` a controller file holds (its
+    model and weights), for a check of the scheduled loop."""
+    if stored.model is None:
+        raise ValueError("model: the controller file keeps no model (an earlier ehlib's): "
+                         "design it again")
+    model = PeriodicARXModel(A=np.array(stored.model["A"], dtype=float),
+                             B=np.array(stored.model["B"], dtype=float),
+                             delay=int(stored.model["delay"]))
+    controller = repetitive.RepetitiveController(model, q_order=stored.q_order)
+    return controller.with_weights(stored.W)
+
+
+def family(members, out, schedule="interpolate", margin=MARGIN, points=5):
+    """Join controllers designed at several speeds into one family (``python -m ehlib family``)
+    and check the scheduled loop between the speeds; written only when it is stable at every
+    speed checked.
+
+    Parameters
+    ----------
+    members : sequence of (float, str or pathlib.Path)
+        ``(speed in revolutions a second, controller file)`` of each member.
+    out : str or pathlib.Path
+        The family file to write.
+    schedule : {"interpolate", "nearest"}, optional
+        Between members (:mod:`ehlib.files.family_files`).
+    margin : float, optional
+        The verdicts' margin.
+    points : int, optional
+        Speeds checked between two members (:func:`ehlib.core.robustness.scheduled_radii`).
+
+    Returns
+    -------
+    Joined
+
+    Raises
+    ------
+    ValueError
+        Fewer than two members, a bad controller file, members of different structure, two
+        members at one speed.
+    """
+    members = sorted(((float(v), pathlib.Path(p)) for v, p in members), key=lambda m: m[0])
+    if len(members) < 2:
+        raise ValueError("members: a family needs two or more speeds (--member SPEED=CTRL)")
+    speeds = [v for v, _ in members]
+    stored = [load_controller_file(p) for _, p in members]
+    joined = ControllerFamily(speeds, stored, schedule=schedule)
+    rows = []
+    if stored[0].law == "repetitive":
+        rows = robust.scheduled_radii([_stored_controller(c) for c in stored], speeds,
+                                      schedule=schedule, margin=margin, points=points)
+    stable = [r for r in rows if r["stable"]]
+    ok = len(stable) == len(rows)
+    joined.checks = {"margin": float(margin), "rows": rows, "all_stable": ok,
+                     "checked": "lifted radius of the scheduled loop on each neighbour's model "
+                                "time-scaled by the ratio of the speeds" if rows else
+                                "not checked (the learning law has no loop between trials)"}
+    path = save_family(joined, out) if ok else None
+    return Joined(family=joined, rows=rows, accepted=ok, path=path)
+
+
+@dataclass
+class Joined:
+    """What :func:`family` made: the ``family``, the ``rows`` of its scheduled check (speed,
+    radius, stable), whether it was ``accepted`` and written (``path``)."""
+
+    family: object
+    rows: list
+    accepted: bool
+    path: object
 
 
 @dataclass
@@ -608,28 +728,49 @@ def export(ctrl_path, fmt, out):
 
 @dataclass
 class Learnt:
-    """What :func:`learn` made: the ``next_input`` (N,) and the file ``path``, the trial's
-    ``trial_rms`` (the RMS of its error averaged over its periods after the first),
-    ``predicted_rms`` (the error the model predicts for the next input), the law's ``radius``
-    (:class:`ehlib.core.stability.Radius`) and ``periods`` used."""
+    """What :func:`learn` made: the ``next_input`` (N,) and the file ``path`` (None when
+    refused), the trial's ``trial_rms`` (the RMS of its error averaged over its periods after
+    the first) and ``noise`` (the RMS standard error of that average, from the spread between
+    the periods), ``predicted_rms`` (the error the model predicts for the next input), the
+    law's ``radius`` (:class:`ehlib.core.stability.Radius`), ``periods`` used, whether it was
+    ``accepted`` and the ``reason`` when not; with ``previous``, the ``previous_predicted`` and
+    ``previous_trial`` RMS errors it was compared with."""
 
     next_input: np.ndarray
-    path: pathlib.Path
+    path: object
     trial_rms: float
     predicted_rms: float
     radius: object
     periods: int
+    noise: float = 0.0
+    accepted: bool = True
+    reason: str = ""
+    previous_predicted: float | None = None
+    previous_trial: float | None = None
+
+
+#: ``learn --previous`` stops when the measured error exceeds the prediction (or the trial
+#: before) by more than this many times the noise of the trial's averaged error.
+NOISE_ALLOWANCE = 3.0
 
 
 def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step=0.5,
-          margin=MARGIN):
+          margin=MARGIN, previous=None):
     """The next trial's input from a measured trial: the norm-optimal update of
-    :class:`ehlib.core.learning.NormOptimalILC` on the model's lifted operator.
+    :class:`ehlib.core.learning.NormOptimalILC` on the model's lifted operator, written with
+    the error the model predicts for it.
 
     The trial log holds one input, repeated every period (checked: its spread between periods
     at most :data:`HELD` of its largest value); the error ``r - y`` is averaged over the
-    periods after the first (its transient; with one period, that one). The update is refused
-    when the law's trial-to-trial radius on the model is ``unstable``.
+    periods after the first (its transient; with one period, that one), and the noise of that
+    average is the RMS over the points of its standard error. The update is refused (nothing
+    written) when the law's trial-to-trial radius on the model is not ``stable`` (without a
+    band it is 1 up to rounding: give one). With ``previous`` (the file an earlier ``learn``
+    wrote, whose input this trial ran) the trial's error is compared with what was predicted
+    for it and with the trial before: when it exceeds either by more than
+    :data:`NOISE_ALLOWANCE` times the noise, the model no longer describes the plant, and
+    nothing is written. The file written has the columns ``point,input,predicted_error,
+    trial_error`` (the error predicted for the next trial, and the one measured in this).
 
     Parameters
     ----------
@@ -640,13 +781,15 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     reference : str or pathlib.Path
         The reference table.
     out : str or pathlib.Path
-        The next input's table to write (``point,input``).
+        The next input's table to write.
     band : int, optional
         The learning band (harmonics 0 .. band).
     bounds : tuple of float, optional
-        ``(lower, upper)`` limits of the next input (not with a band).
+        ``(lower, upper)`` limits of the next input (with a band too: the change stays in it).
     mu, step, margin : float, optional
         The law's penalty and step, the verdict's margin.
+    previous : str or pathlib.Path, optional
+        The file of the ``learn`` that gave this trial's input.
 
     Returns
     -------
@@ -655,8 +798,8 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     Raises
     ------
     ValueError
-        A bad file or argument, an input that changes from period to period, a band together
-        with bounds, a law whose radius on the model is unstable.
+        A bad file or argument, an input that changes from period to period, a trial that
+        did not run the input of ``previous``.
     """
     model = load_model(model_path)
     if not isinstance(model, PeriodicARXModel):
@@ -671,26 +814,58 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     if spread > HELD * max(float(np.max(np.abs(held))), 1e-300):
         raise ValueError(f"{log}: the input changes from period to period (by up to "
                          f"{spread:.3g}): a learning trial holds one input for all its periods")
-    if band is not None and bounds is not None:
-        raise ValueError("bounds: not with a band (the bounded update is not restricted to the "
-                         "band)")
     Y = y.reshape(periods, N)
     _plausible_reference(r, y, reference, f"the output of {log}")
-    e = r - (Y[1:].mean(axis=0) if periods > 1 else Y[0])
+    used = Y[1:] if periods > 1 else Y
+    e = r - used.mean(axis=0)
+    noise = float(np.sqrt(np.mean(used.var(axis=0, ddof=1) / used.shape[0]))) \
+        if used.shape[0] > 1 else 0.0
+    trial_rms = float(np.sqrt(np.mean(e ** 2)))
     G = learning.lifted_operator(model)
     basis = None if band is None else _band_basis(N, band)
     law = learning.NormOptimalILC(G, mu=mu, step=step, basis=basis, bounds=bounds)
     radius = stability.learning_radius(law, None, pathlib.Path(model_path).name, margin)
-    if radius.verdict == "unstable":
-        raise ValueError(f"{model_path}: the learning diverges on its own model ({radius.text()})")
     nxt = law.update(held, e)
+    predicted = e - G @ (nxt - held)
+    done = Learnt(next_input=nxt, path=None, trial_rms=trial_rms,
+                  predicted_rms=float(np.sqrt(np.mean(predicted ** 2))), radius=radius,
+                  periods=periods, noise=noise)
+    if radius.verdict != "stable":
+        done.accepted = False
+        done.reason = (f"the learning's radius on its own model is {radius.verdict} "
+                       f"({stability.radius_text(radius.value)})"
+                       + ("; without a band it decides nothing: give one (--band H)"
+                          if band is None else ""))
+        return done
+    if previous is not None:
+        before = logs.read_prediction(previous, N)
+        moved = float(np.max(np.abs(before["input"] - held)))
+        if moved > 1e-9 * max(float(np.max(np.abs(held))), 1e-300):
+            raise ValueError(f"{log}: the trial's input differs from the input of {previous} "
+                             f"(by up to {moved:.3g}): give the file whose input it ran")
+        done.previous_predicted = float(np.sqrt(np.mean(before["predicted_error"] ** 2)))
+        done.previous_trial = float(np.sqrt(np.mean(before["trial_error"] ** 2)))
+        allowance = NOISE_ALLOWANCE * noise
+        if trial_rms > done.previous_predicted + allowance:
+            done.accepted = False
+            done.reason = (f"the trial's RMS error {trial_rms:.4g} exceeds the "
+                           f"{done.previous_predicted:.4g} its model predicted by more than "
+                           f"the noise ({NOISE_ALLOWANCE:g} x {noise:.3g})")
+        elif trial_rms > done.previous_trial + allowance:
+            done.accepted = False
+            done.reason = (f"the trial's RMS error {trial_rms:.4g} grew from the "
+                           f"{done.previous_trial:.4g} of the trial before by more than the "
+                           f"noise ({NOISE_ALLOWANCE:g} x {noise:.3g})")
+        if not done.accepted:
+            done.reason += ": the model no longer describes the plant (fit it again)"
+            return done
     path = pathlib.Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("point,input\n" + "\n".join(f"{j},{v!r}" for j, v in
-                                                enumerate(nxt.tolist())) + "\n")
-    return Learnt(next_input=nxt, path=path, trial_rms=float(np.sqrt(np.mean(e ** 2))),
-                  predicted_rms=float(np.sqrt(np.mean((e - G @ (nxt - held)) ** 2))),
-                  radius=radius, periods=periods)
+    path.write_text("point,input,predicted_error,trial_error\n" + "\n".join(
+        f"{j},{v!r},{p!r},{m!r}" for j, (v, p, m) in
+        enumerate(zip(nxt.tolist(), predicted.tolist(), e.tolist()))) + "\n")
+    done.path = path
+    return done
 
 
 # --------------------------------------------------------------------------------------------

@@ -27,8 +27,9 @@ import argparse
 import json
 
 from ..core.stability import MARGIN
+from ..files.family_files import is_family, load_family
 from . import COMMANDS, commands
-from .arguments import bounds, integer_or_auto, joined_bounds, reported, units
+from .arguments import bounds, integer_or_auto, joined_bounds, member, reported, units
 
 
 def parser(name):
@@ -87,7 +88,10 @@ def _arguments(name, p):
                        help="model (the model file's, default), mean, none or a nominal file")
         p.add_argument("--period", type=int, default=None, help="N, for a time-invariant model")
         p.add_argument("--json", action="store_true",
-                       help="end with one JSON line of every figure")
+                       help="end with one JSON line of the overall figures (and each per-point "
+                            "figure's lowest and highest)")
+        p.add_argument("--per-point", default=None,
+                       help="write every point's figures to this CSV file")
     elif name == "design":
         p.add_argument("model", help="the periodic model file")
         p.add_argument("--reference", required=True,
@@ -132,6 +136,19 @@ def _arguments(name, p):
         p.add_argument("--period", type=int, default=None,
                        help="the period, for a time-invariant model")
         p.add_argument("--json", action="store_true", help="end with one JSON line of the radii")
+        p.add_argument("--gain", type=float, default=1.0,
+                       help="the repetitive update gain (1) of the range of plant change")
+        p.add_argument("--no-range", action="store_true",
+                       help="leave out the range of plant change (it takes a few seconds)")
+    elif name == "family":
+        p.add_argument("--member", action="append", required=True, type=member,
+                       help="SPEED=CTRL.json: a controller designed at SPEED revolutions a "
+                            "second (two or more)")
+        p.add_argument("--schedule", choices=("interpolate", "nearest"), default="interpolate",
+                       help="between members: interpolate their tables (default) or take the "
+                            "nearer member's")
+        p.add_argument("--margin", type=float, default=MARGIN, help="the verdicts' margin")
+        p.add_argument("--out", required=True, help="the family file to write (JSON)")
     elif name == "export":
         p.add_argument("ctrl", help="a controller file written by `design`")
         p.add_argument("--format", choices=("c", "json", "csv"), required=True)
@@ -145,7 +162,11 @@ def _arguments(name, p):
         p.add_argument("--mu", type=float, default=1e-2, help="penalty (0.01)")
         p.add_argument("--step", type=float, default=0.5, help="step (0.5)")
         p.add_argument("--margin", type=float, default=MARGIN, help="the verdict's margin")
-        p.add_argument("--out", required=True, help="the next input's table (point,input)")
+        p.add_argument("--previous", default=None,
+                       help="the table the learn before wrote (the input this trial ran, with "
+                            "its predicted error): stop when the trial's error exceeds it")
+        p.add_argument("--out", required=True,
+                       help="the next input's table (point,input,predicted_error,trial_error)")
 
 
 def _fit(args):
@@ -216,8 +237,11 @@ def _validate(args):
           f"{result.free_run_fit_pct:.1f}%")
     print(f"free-run fit by point: from {points.min():.1f}% (point {int(points.idxmin())}) to "
           f"{points.max():.1f}% (point {int(points.idxmax())})")
+    if args.per_point:
+        result.per_point.to_csv(args.per_point)
+        print(f"per-point figures: wrote {args.per_point}")
     if args.json:
-        print(json.dumps(result.as_dict()))
+        print(json.dumps(result.as_dict(per_point=False)))
     return 0
 
 
@@ -252,20 +276,76 @@ def _design(args):
 
 
 def _check(args):
+    if is_family(args.model):
+        return _check_family(args)
     radii = commands.check(args.model, plants=args.plant or (), band=args.band,
                            margin=args.margin, q_order=args.q_order, mu=args.mu, step=args.step,
                            period=args.period)
     for radius in radii:
         print(radius.text())
-    ok = all(r.verdict == "stable" for r in radii)
+    deciding = commands.decisive(radii)
+    ok = all(r.verdict == "stable" for r in deciding)
+    found = None
+    if not args.no_range:
+        found = commands.plant_range(args.model, q_order=args.q_order, gain=args.gain,
+                                     margin=args.margin, period=args.period)
+        print(f"range of plant change (repetitive controller, update gain {args.gain:g}): "
+              f"{found.text()}")
+    if len(deciding) < len(radii):
+        print("(the learning's radius without a band decides nothing and is left out of the "
+              "verdict: --band H checks it)")
     print("every radius is below 1 by the margin" if ok else
           "not every radius is below 1 by the margin: do not run these designs as they are")
     print("(a radius on a model is not a proof on the machine: check on models fitted on other "
           "logs too, --plant)")
     if args.json:
         print(json.dumps({"margin": args.margin, "all_stable": ok,
-                          "radii": [r.as_dict() for r in radii]}))
+                          "radii": [r.as_dict() for r in radii],
+                          "range": None if found is None else found.as_dict()}))
     return 0 if ok else 1
+
+
+def _check_family(args):
+    fam = load_family(args.model)
+    print(f"family {args.model}: {len(fam.speeds)} members at "
+          f"{', '.join(f'{v:g}' for v in fam.speeds)} revolutions a second ({fam.schedule})")
+    ok = True
+    for v, m in zip(fam.speeds, fam.members):
+        for r in m.radii:
+            ok &= r.get("verdict") == "stable"
+            print(f"  at {v:g} rev/s: {r.get('name')} on {r.get('on')}: {r.get('radius')}: "
+                  f"{r.get('verdict')}")
+    rows = fam.checks.get("rows", [])
+    stable = [r["speed"] for r in rows if r["stable"]]
+    if rows:
+        print(f"scheduled loop: stable at {len(stable)} of {len(rows)} speeds checked"
+              + (f", across {min(stable):g} .. {max(stable):g} rev/s" if stable else "")
+              + f" (largest radius {max(r['radius'] for r in rows):.4f}; "
+              + fam.checks.get("checked", "") + ")")
+        ok &= len(stable) == len(rows)
+    else:
+        print(f"scheduled loop: {fam.checks.get('checked', 'not checked')}")
+    print(f"outside {fam.speeds[0]:g} .. {fam.speeds[-1]:g} rev/s the runtime falls back to the "
+          f"nominal input (status EHLIB_STATUS_SPEED_OUT_OF_RANGE)")
+    return 0 if ok else 1
+
+
+def _family(args):
+    done = commands.family(args.member, args.out, schedule=args.schedule, margin=args.margin)
+    fam = done.family
+    print(f"family of {len(fam.speeds)} controllers at {', '.join(f'{v:g}' for v in fam.speeds)}"
+          f" revolutions a second ({fam.schedule})")
+    for r in done.rows:
+        print(f"  at {r['speed']:.4g} rev/s: lifted radius of the scheduled loop "
+              f"{r['radius']:.4f}: {'stable' if r['stable'] else 'not stable'}")
+    if not done.rows:
+        print(f"  {fam.checks['checked']}")
+    if not done.accepted:
+        print("refused: the scheduled loop is not stable at every speed checked; nothing "
+              "written")
+        return 1
+    print(f"wrote {done.path}")
+    return 0
 
 
 def _export(args):
@@ -276,14 +356,21 @@ def _export(args):
 
 def _learn(args):
     done = commands.learn(args.model, args.log, args.reference, args.out, band=args.band,
-                          bounds=args.bounds, mu=args.mu, step=args.step, margin=args.margin)
+                          bounds=args.bounds, mu=args.mu, step=args.step, margin=args.margin,
+                          previous=args.previous)
     print(f"trial {args.log}: {done.periods} periods, RMS error {done.trial_rms:.4g} (the RMS "
-          f"of the error averaged over the periods after the first)")
+          f"of the error averaged over the periods after the first; its noise {done.noise:.3g})")
+    if done.previous_predicted is not None:
+        print(f"  {args.previous} predicted {done.previous_predicted:.4g} for it; the trial "
+              f"before measured {done.previous_trial:.4g}")
     print("  " + done.radius.text())
+    if not done.accepted:
+        print(f"refused: {done.reason}; nothing written")
+        return 1
     print(f"next input: the model predicts an RMS error of {done.predicted_rms:.4g}: wrote "
           f"{done.path}")
     return 0
 
 
 RUNS = {"nominal": _nominal, "fit": _fit, "validate": _validate, "design": _design,
-        "check": _check, "export": _export, "learn": _learn}
+        "check": _check, "family": _family, "export": _export, "learn": _learn}

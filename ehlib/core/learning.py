@@ -238,7 +238,10 @@ class NormOptimalILC:
     bounds : tuple of (array_like or float), optional
         ``(lower, upper)`` limits on the total input deviation after the update; the update is
         then the bounded least-squares solution (:func:`scipy.optimize.lsq_linear`) scaled by
-        the step. Scalars apply to every sample. Not with ``basis``.
+        the step. Scalars apply to every sample. With a ``basis`` the change stays in the band:
+        the minimiser over :math:`du = F a` under the bounds (a quadratic programme,
+        :func:`scipy.optimize.minimize` with SLSQP), the step moved to the nearest one that
+        keeps the input within them.
     basis : array_like, shape (N, m), optional
         Orthonormal columns F spanning the inputs that are learnt (:func:`harmonic_basis`: the
         learning band). The update is then the minimiser over :math:`du = F a`: :math:`K = F
@@ -306,8 +309,6 @@ class NormOptimalILC:
         self.penalty = self.mu * self.norm ** 2          # on the change du
         self.input_penalty = self.rho * self.norm ** 2   # on delta_in + du
         self.basis = _check_basis(basis, self.N)
-        if self.basis is not None and bounds is not None:
-            raise ValueError("bounds: not available with a basis (the band limits the input)")
         F = np.eye(self.N) if self.basis is None else self.basis
         GF = G @ F
         inverse = np.linalg.inv(GF.T @ GF + (self.penalty + self.input_penalty)
@@ -391,16 +392,54 @@ class NormOptimalILC:
         if self.bounds is None:
             return delta_in + step * (matvec(self.gain, e) - matvec(self.leak, delta_in))
         lower, upper = self.bounds
+        # optional: scipy.optimize only for a law with input bounds
+        from scipy.optimize import lsq_linear, minimize
+
+        if self.basis is not None:
+            F = self.basis
+            GF = self.G @ F
+            H = GF.T @ GF + (self.penalty + self.input_penalty) * np.eye(F.shape[1])
+            g = GF.T @ e - self.input_penalty * (F.T @ delta_in)
+            start = np.linalg.solve(H, g)
+            if np.all(delta_in + F @ start >= lower) and np.all(delta_in + F @ start <= upper):
+                a = start
+            else:
+                found = minimize(lambda x: 0.5 * x @ H @ x - g @ x, np.zeros(F.shape[1]),
+                                 jac=lambda x: H @ x - g, method="SLSQP",
+                                 constraints=[{"type": "ineq", "fun": lambda x: delta_in + F @ x
+                                               - lower, "jac": lambda x: F},
+                                              {"type": "ineq", "fun": lambda x: upper - delta_in
+                                               - F @ x, "jac": lambda x: -F}],
+                                 options={"maxiter": 200, "ftol": 1e-14})
+                a = found.x
+                slack = min(np.min(delta_in + F @ a - lower), np.min(upper - delta_in - F @ a))
+                if slack < -1e-9 * max(np.max(np.abs(upper - lower)), 1e-300):
+                    raise ValueError("bounds: no input of the band keeps within the bounds from "
+                                     "this input (a wider band, or wider bounds)")
+            du = F @ a
+            return delta_in + _feasible_step(delta_in, du, step, lower, upper) * du
         eye = np.eye(self.N)
         stacked = np.vstack([self.G, np.sqrt(self.penalty) * eye,
                              np.sqrt(self.input_penalty) * eye])
         target = np.concatenate([e, np.zeros(self.N), -np.sqrt(self.input_penalty) * delta_in])
         # the change that brings the input within bounds (an input outside is pulled back), then
         # the step; a step above 1 could overshoot the bounds, so the result is clipped to them
-        from scipy.optimize import lsq_linear    # optional: only for a law with input bounds
-
         du = lsq_linear(stacked, target, bounds=(lower - delta_in, upper - delta_in)).x
         return np.clip(delta_in + step * du, lower, upper)
+
+
+def _feasible_step(x, du, step, lower, upper):
+    """The step nearest ``step`` that keeps ``x + step du`` within the bounds, given that the
+    step 1 does (the feasible steps along the change are an interval holding 1)."""
+    low, high = -np.inf, np.inf
+    for bound, sign in ((lower, 1.0), (upper, -1.0)):
+        slack = sign * (x - bound)                     # >= 0 where x is within the bound
+        rate = sign * du
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = -slack / rate
+        high = min(high, np.min(t[rate < 0], initial=np.inf))
+        low = max(low, np.max(t[rate > 0], initial=-np.inf))
+    return float(np.clip(step, min(low, 1.0), max(high, 1.0)))
 
 
 class OnlineLearning:

@@ -139,14 +139,26 @@ class Validation:
     samples: int
     per_point: pd.DataFrame
 
-    def as_dict(self):
-        """The figures as plain data (the ``--json`` line of ``python -m ehlib validate``)."""
+    def as_dict(self, per_point=True):
+        """The figures as plain data; ``per_point=False`` (the ``--json`` line of ``python -m
+        ehlib validate``) gives, instead of every point's figures, the lowest and highest of
+        each with its point (``per_point_range``)."""
         def plain(values):
             return [None if not np.isfinite(v) else float(v) for v in values]
-        return {"one_step_rms": self.one_step_rms, "free_run_rms": self.free_run_rms,
-                "one_step_fit_pct": self.one_step_fit_pct,
-                "free_run_fit_pct": self.free_run_fit_pct, "samples": self.samples,
-                "per_point": {c: plain(self.per_point[c]) for c in self.per_point.columns}}
+        out = {"one_step_rms": self.one_step_rms, "free_run_rms": self.free_run_rms,
+               "one_step_fit_pct": self.one_step_fit_pct,
+               "free_run_fit_pct": self.free_run_fit_pct, "samples": self.samples}
+        if per_point:
+            out["per_point"] = {c: plain(self.per_point[c]) for c in self.per_point.columns}
+            return out
+        ranges = {}
+        for c in self.per_point.columns:
+            column = self.per_point[c].replace([np.inf, -np.inf], np.nan).dropna()
+            ranges[c] = None if column.empty else {
+                "lowest": float(column.min()), "at": int(column.idxmin()),
+                "highest": float(column.max()), "at_highest": int(column.idxmax())}
+        out["per_point_range"] = ranges
+        return out
 
 
 def validate(model, u, y, period=None):

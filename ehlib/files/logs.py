@@ -462,6 +462,40 @@ def read_reference(path, period):
     return _one_period(path, "reference", period)
 
 
+def read_prediction(path, period):
+    """What ``python -m ehlib learn`` wrote: the next trial's ``input``, the error its model
+    predicts for that trial (``predicted_error``) and the error measured in the trial it was
+    learnt from (``trial_error``), each (N,), as a dict.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The table ``point,input,predicted_error,trial_error``.
+    period : int
+        N: the rows it must have.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+
+    Raises
+    ------
+    LogError
+        A bad table, points out of order, another number of rows, or a table without the
+        predicted and measured errors (an input table of an earlier ehlib).
+    """
+    period = integer("period", period, low=1)
+    table = read_table(path, required=("input",),
+                       optional=("point", "predicted_error", "trial_error"))
+    missing = [c for c in ("predicted_error", "trial_error") if c not in table]
+    if missing:
+        raise LogError(f"{path}: no column {missing[0]!r}: not a table `learn` wrote with its "
+                       f"prediction")
+    values = _one_period(path, "input", period, table)
+    return {"input": values, "predicted_error": table["predicted_error"],
+            "trial_error": table["trial_error"]}
+
+
 def read_input_table(path, period):
     """The input of one period from a CSV table with the column ``input`` (and optionally
     ``point``): what ``python -m ehlib learn`` writes for the next trial.
@@ -486,9 +520,11 @@ def read_input_table(path, period):
     return _one_period(path, "input", period)
 
 
-def _one_period(path, column, period):
+def _one_period(path, column, period, table=None):
     period = integer("period", period, low=1)
-    table = read_table(path, required=(column,), optional=("point",))
+    optional = ("point", "predicted_error", "trial_error") if column == "input" else ("point",)
+    if table is None:
+        table = read_table(path, required=(column,), optional=optional)
     values = table[column]
     if "point" in table and not np.array_equal(table["point"], np.arange(values.size)):
         k = int(np.flatnonzero(table["point"] != np.arange(values.size))[0])

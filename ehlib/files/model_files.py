@@ -4,7 +4,7 @@ checked later (``python -m ehlib fit`` writes one, ``python -m ehlib check`` rea
 
 The file is a JSON object::
 
-    {"format": "ehlib-arx-model", "version": 2,
+    {"format": "ehlib-arx-model", "version": 3,
      "kind": "lti" | "periodic",
      "period": N (periodic only), "na": n, "nb": m, "delay": d, "window": w (periodic only),
      "A": [...] or [[...], ...], "B": [...] or [[...], ...],
@@ -12,7 +12,8 @@ The file is a JSON object::
      "nominal": {"input": [N values], "output": [N values]} (optional: the nominal trajectories
                 the model's deviations are about, eqs. 6-7, when the fit subtracted one),
      "fitted_on": {...}   (what the model was fitted on: free-form, e.g. the log and its length)
-     ... and the fit's diagnostics (condition numbers, cycles used, prediction errors)}
+     ... and the fit's diagnostics (condition numbers, cycles used, prediction errors),
+     "checksum": "sha256:..." (of the rest, as a controller file's)}
 
 Coefficients follow the convention of :mod:`ehlib.core.ident`: powers of :math:`q^{-1}`,
 ``A[..., 0] == 1``, :math:`A(q^{-1})\, y(k) = B(q^{-1})\, u(k - d)`, in the units of ``units``.
@@ -20,7 +21,10 @@ Floats are written with Python's shortest round-trip representation, so ``load_m
 after ``model.save(path)`` gives the same numbers to the last bit. A file is checked field by
 field when it is read (types, integers, ``delay >= 0``, shapes, finite coefficients, the sample
 time, the units, the format version): an error names the file, the field and, for a coefficient,
-the point and its index. Version 1 files (no sample time, units or nominal) are read as well.
+the point and its index. The ``checksum`` (:func:`ehlib.files.controller_files.checksum`) is
+checked last: a file whose fields are each well formed but changed by hand after ``fit`` wrote
+it (a B times 3, another ``dt``) is refused, since no field alone can show it. Version 1 and 2
+files (no checksum; version 1 no sample time, units or nominal either) are read as well.
 """
 from __future__ import annotations
 
@@ -33,9 +37,12 @@ import numpy as np
 from ..core.checks import integer
 from ..core.ident import ARXModel, PeriodicARXModel
 from ..core.nominal import Nominal
+from .controller_files import checksum
 
 FORMAT = "ehlib-arx-model"
-VERSION = 2
+VERSION = 3
+#: The first version whose files carry a checksum.
+CHECKSUMMED = 3
 
 
 class ModelFileError(ValueError):
@@ -81,6 +88,7 @@ def model_to_dict(model, fitted_on=None, nominal=None):
                            "input_se": _floats(nominal.input_se),
                            "output_se": _floats(nominal.output_se),
                            "periods": int(nominal.periods)}
+    data["checksum"] = checksum(data)
     return data
 
 
@@ -249,6 +257,7 @@ def model_from_dict(data, source="data"):
                                  f"(A(q^-1) = 1 + A_1 q^-1 + ...), got {A[bad[0], 0]!r}")
         if "nominal" in data:
             _nominal(data["nominal"], period, source)
+        _check_sum(data, source, version)
         return PeriodicARXModel(
             A=A, B=B, delay=delay, window=window, dt=dt, units=units,
             cycles_used=_diagnostics(data, "cycles_used", period, source, kind=int),
@@ -262,10 +271,26 @@ def model_from_dict(data, source="data"):
     errors = data.get("prediction_error", [])
     if not isinstance(errors, list):
         raise ModelFileError(f"{source}: prediction_error: expected a list of numbers")
+    _check_sum(data, source, version)
     return ARXModel(A=A, B=B, delay=delay, dt=dt, units=units, condition_number=condition,
                     prediction_error=np.array([_number(v, f"{source}: prediction_error, sample "
                                                           f"{k}", finite=False)
                                                for k, v in enumerate(errors)], dtype=float))
+
+
+def _check_sum(data, source, version):
+    """A file of a version with checksums whose checksum does not match (or is missing)."""
+    if version < CHECKSUMMED:
+        return
+    try:
+        expected = checksum(data)
+    except ValueError as exc:
+        raise ModelFileError(f"{source}: not as fit wrote it ({exc})") from None
+    if data.get("checksum") != expected:
+        said = "missing" if "checksum" not in data else "does not match"
+        raise ModelFileError(f"{source}: checksum: {said}: the model file was changed after "
+                             f"`fit` wrote it (edited by hand: its coefficients, sample time or "
+                             f"units?); fit it again")
 
 
 def _nominal(data, period, source):
