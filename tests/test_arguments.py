@@ -63,11 +63,12 @@ import ehlib.core  # noqa: E402
 import ehlib.deploy  # noqa: E402
 import ehlib.files  # noqa: E402
 from ehlib.cli import commands  # noqa: E402
-from ehlib.core import (checks, evaluation, fixed_point, harmonics, nominal,  # noqa: E402
-                        stability, structure_by_prediction, validation)
+from ehlib.core import (angle_domain, checks, evaluation, fixed_point, harmonics,  # noqa: E402
+                        instrumental, nominal, robustness, stability, structure_by_prediction,
+                        validation)
 from ehlib.deploy import export, runtime  # noqa: E402
-from ehlib.files import (controller_files, csv_tables, logs, model_files,  # noqa: E402
-                         nominal_files)
+from ehlib.files import (controller_files, csv_tables, family_files, logs,  # noqa: E402
+                         model_files, nominal_files)
 
 #: The modules used on your own machine, as their layers' __init__ files list them: the whole
 #: core, files and deploy layers, and the command line's functions.
@@ -77,7 +78,8 @@ MODULES = ([f"{layer.__name__}.{m}" for layer in (ehlib.core, ehlib.files, ehlib
 RECORDS = {"PoorExcitationWarning", "LoopResult", "LiftedStability", "LearningResult",
            "Certificate", "LogError", "PeriodWarning", "ModelFileError", "StructureChoice",
            "Validation", "Radius", "ControllerFileError", "Fitted", "Designed", "Learnt",
-           "Evaluation", "Decision",
+           "Evaluation", "Decision", "Joined", "RobustRange", "OutlierWarning",
+           "SaturationWarning",
            "nan_metrics"}       # nan_metrics takes no argument
 Z = np.zeros(40)
 CTRL = rc.RepetitiveController(MODEL)
@@ -222,6 +224,50 @@ CASES = {
     "evaluation.evaluate_input": (lambda f: evaluation.evaluate_input(None, Z[:3], Z[:4]),
                                   "in_xam, reference"),
     "evaluation.accept": (lambda f: evaluation.accept(None, "nominal"), "current"),
+    # issue 35
+    "angle_domain.turns": (lambda f: angle_domain.turns([1.0]), "angle"),
+    "angle_domain.resample_to_points": (lambda f: angle_domain.resample_to_points(
+        [0.0, 1.0], [0.0], [0.0], 0), "period"),
+    "instrumental.fit_periodic_iv": (lambda f: instrumental.fit_periodic_iv(
+        Z, Z, 20, 1, 1, 1, iterations=0), "iterations"),
+    "instrumental.iv_solve": (lambda f: instrumental.iv_solve(
+        np.zeros((4, 2)), np.zeros((4, 3)), np.zeros(4), np.ones(4, bool), 2), "phi, z"),
+    "robustness.gain_scaled": (lambda f: robustness.gain_scaled(MODEL, -1.0), "scale"),
+    "robustness.time_scaled": (lambda f: robustness.time_scaled(MODEL, 0.0), "scale"),
+    "robustness.noise_gain": (lambda f: robustness.noise_gain(MODEL), "controller"),
+    "robustness.repetitive_radius_on": (lambda f: robustness.repetitive_radius_on(MODEL),
+                                        "controller"),
+    "robustness.robust_range": (lambda f: robustness.robust_range(3, MODEL), "radius_on"),
+    "robustness.scheduled_radii": (lambda f: robustness.scheduled_radii([CTRL], [1.0]),
+                                   "controllers"),
+    "logs.isolated_outliers": (lambda f: logs.isolated_outliers(Z, 20, threshold=-1.0),
+                               "threshold"),
+    "logs.saturation": (lambda f: logs.saturation(np.zeros(0)), "u"),
+    "logs.warn_saturation": (lambda f: logs.warn_saturation(f["log"], Z, (1.0, 0.0)), "bounds"),
+    "logs.read_prediction": (lambda f: logs.read_prediction(f["log"], 0), "period"),
+    "controller_files.controller_from_dict": (lambda f: controller_files.controller_from_dict(
+        [1]), "data"),
+    "family_files.ControllerFamily": (lambda f: family_files.ControllerFamily([1.0], [STORED]),
+                                      "members"),
+    "family_files.family_to_dict": (lambda f: family_files.family_to_dict("x"), "family"),
+    "family_files.save_family": (lambda f: family_files.save_family(None, f["dir"] / "f.json"),
+                                 "family"),
+    "family_files.load_family": (lambda f: family_files.load_family(f["missing"]), "path"),
+    "family_files.is_family": (lambda f: family_files.is_family(None), "path"),
+    "family_files.member_weights": (lambda f: family_files.member_weights("x", 1.0), "family"),
+    "family_files.schedule_of": (lambda f: family_files.schedule_of((1.0, 2.0), "spline", 1.5),
+                                 "schedule"),
+    "commands.decisive": (lambda f: commands.decisive("x"), "radii"),
+    "commands.family": (lambda f: commands.family([], f["dir"] / "f.json"), "members"),
+    "commands.plant_range": (lambda f: commands.plant_range(f["missing"]), "path"),
+    # issue 33's functions, which had none
+    "ident.simulate_state_space": (lambda f: ident.simulate_state_space(
+        Z[:3], Z[:3], Z[:3], Z), "A, B, C"),
+    "ident.identify_state_space": (lambda f: ident.identify_state_space(
+        np.zeros((2, 1, 1)), np.zeros((2, 1)), np.ones(1), 1, 0, 1, amplitude=-1.0),
+        "amplitude"),
+    "ident.markov_delay": (lambda f: ident.markov_delay(Z[:3], Z[:3], Z[:3]), "A, B, C"),
+    "ident.integer_cycles": (lambda f: ident.integer_cycles(1), "cycles"),
 }
 
 

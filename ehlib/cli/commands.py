@@ -354,6 +354,8 @@ def plant_range(model_path, q_order=4, gain=1.0, margin=MARGIN, period=None):
 def decisive(radii):
     """The radii that decide a check: all but the learning's without a band (1 up to rounding
     by construction, so ``undecided`` whatever the model)."""
+    if isinstance(radii, (str, bytes)) or not all(isinstance(r, stability.Radius) for r in radii):
+        raise ValueError("radii: expected a sequence of ehlib.core.stability.Radius")
     return [r for r in radii if not (r.law == "learning" and "(no band)" in r.name)]
 
 

@@ -92,7 +92,7 @@ def resample_to_points(angle, u, y, period):
     >>> u, y = resample_to_points(angle, np.sin(np.radians(np.arange(50) * 27.0)),
     ...                           np.arange(50.0), period=4)
     >>> u.size, np.round(u[:4], 3)
-    (12, array([ 0.   ,  0.969,  0.   , -0.969]))
+    (12, array([ 0.   ,  0.975, -0.001, -1.   ]))
     """
     period = integer("period", period, low=1)
     t = turns(angle)

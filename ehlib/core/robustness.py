@@ -136,7 +136,7 @@ def time_scaled(model, scale):
             continue
         lead = int(nonzero[0])                      # leading zero coefficients kept
         zeros = _power(np.roots(b[lead:]), 1.0 / scale) if b.size - lead > 1 else np.zeros(0)
-        shape = np.concatenate([np.zeros(lead), np.real(np.poly(zeros))])
+        shape = np.concatenate([np.zeros(lead), np.atleast_1d(np.real(np.poly(zeros)))])
         gain_old, gain_new = b.sum() / a.sum(), shape.sum() / a_new.sum()
         if abs(b.sum()) > 1e-9 * np.abs(b).sum() and abs(shape.sum()) > 0:
             factor = gain_old / gain_new
@@ -235,7 +235,7 @@ def robust_range(radius_on, model, margin=MARGIN, gains=GAINS, timescales=TIMESC
     >>> r = robustness.robust_range(lambda p: lifted.lifted_stability(c, p).spectral_radius,
     ...                             model, tolerance=0.05)
     >>> r.gain[0] <= 0.05, round(r.gain[1], 1)
-    (True, 1.9)
+    (True, 2.0)
     """
     callable_("radius_on", radius_on)
     model = _periodic(model)

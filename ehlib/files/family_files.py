@@ -147,6 +147,8 @@ def save_family(family, path):
 def is_family(path):
     """True when ``path`` is a JSON file whose format is a family's (False for anything else,
     a missing file included: the reader then says what it is)."""
+    if not isinstance(path, (str, pathlib.PurePath)):
+        raise ValueError(f"path: expected a file name, got {type(path).__name__}")
     try:
         data = json.loads(pathlib.Path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -225,6 +227,8 @@ def member_weights(family, speed):
 def schedule_of(speeds, schedule, speed):
     """``(lo, hi, a)`` of :func:`member_weights` from the speeds themselves (as the runtimes
     compute it: the first pair whose upper speed is not below ``speed``)."""
+    if schedule not in SCHEDULES:
+        raise ValueError(f"schedule: expected one of {', '.join(SCHEDULES)}, got {schedule!r}")
     v = float(speed)
     if not (math.isfinite(v) and speeds[0] <= v <= speeds[-1]):
         return None

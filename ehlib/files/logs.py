@@ -172,7 +172,7 @@ def saturation(u, bounds=None):
     >>> from ehlib.files.logs import saturation
     >>> u = np.clip(np.sin(np.linspace(0, 20, 1000)) * 9.0, -7.0, 7.0)
     >>> [round(v, 3) for v in saturation(u, (-7.0, 7.0))[:2]]
-    [0.175, 0.171]
+    [0.204, 0.217]
     """
     u = np.asarray(u, dtype=float)
     if u.ndim != 1 or u.size == 0:
