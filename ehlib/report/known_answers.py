@@ -326,16 +326,31 @@ class ExampleMachine:
         return y, u
 
 
-def raw_log(seed, periods=MACHINE["log_periods"]):
-    """A raw log of the machine: ``(u, y)`` over ``periods`` from point 0, the nominal command
-    (the lift itself: unit static gain) plus uniform white excitation, after
+#: The speed of chapter 11's machine, revolutions a second: one cycle of MACHINE["period"]
+#: points at MACHINE["dt"].
+SPEED = 1.0 / (MACHINE["period"] * MACHINE["dt"])
+
+
+def at_speed(speed=SPEED, slow=1.0):
+    """The true model of the machine turning at ``speed`` revolutions a second, sampled at its
+    encoder's points (the angle domain: a sample every ``1 / (speed N)`` s, so that a faster
+    machine's resonance takes more points), with every time constant of the resonance times
+    ``slow`` (1.2: 20% slower)."""
+    N = MACHINE["period"]
+    return varying_stiffness_model(N, dt=1.0 / (float(speed) * N), f0=40.0 / float(slow))
+
+
+def raw_log(seed, periods=MACHINE["log_periods"], true=None, excitation=None):
+    """A raw log of the machine (of the true model ``true``, default chapter 11's): ``(u, y)``
+    over ``periods`` from point 0, the nominal command (the lift itself: unit static gain) plus
+    uniform white excitation of ``excitation`` (default ``MACHINE["excitation"]``), after
     ``MACHINE["run_in"]`` periods of the nominal command alone."""
-    machine = ExampleMachine(seed=seed)
+    excitation = MACHINE["excitation"] if excitation is None else float(excitation)
+    machine = ExampleMachine(seed=seed, true=true)
     nominal = lift()
     machine.run(np.tile(nominal, MACHINE["run_in"]))
     rng = np.random.default_rng(seed + 100)
-    u = np.tile(nominal, periods) + MACHINE["excitation"] * rng.uniform(-1, 1,
-                                                                        periods * nominal.size)
+    u = np.tile(nominal, periods) + excitation * rng.uniform(-1, 1, periods * nominal.size)
     return u, machine.run(u)
 
 
