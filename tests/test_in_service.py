@@ -211,8 +211,10 @@ def test_a_plant_slower_than_the_range_trips_the_watchdog_and_does_no_harm(machi
     above = np.flatnonzero(rms > limit)
     tripped = bool(c.status() & runtime.WATCHDOG)
     ratio = rms[-LAST:].mean() / nominal[-LAST:].mean()
-    print(f"slow {slow:.2f}, seed {seed}: tripped {tripped}, first period above k x nominal "
-          f"{above[:1]}, final / nominal {ratio:.3f}")
+    worse = np.flatnonzero(rms > nominal)
+    print(f"slow {slow:.2f}, seed {seed}: tripped {tripped}, periods above k x nominal "
+          f"{above.tolist()}, first period worse than the nominal {worse[:1].tolist()}, "
+          f"final / nominal {ratio:.3f}")
     assert tripped or not above.size
     if tripped:
         assert above.size <= 3
@@ -239,6 +241,8 @@ def test_a_family_tracks_at_its_speeds_and_does_no_harm_between_them(machine, tm
     """Done when: at each member's speed at most 15% of the nominal input's error (true
     position, last periods, 10% gain drift over the run); between them at most 1.2 times. Also
     the finding: the N = 240 controller at another speed."""
+    status, out, _ = run(capsys, "check", machine["family"])
+    assert status == 0 and "scheduled loop: stable at" in out
     c = compiled(machine["family"], tmp_path / "c")
     single = runtime.load_controller(machine["single"])
     rows = {}
@@ -257,8 +261,6 @@ def test_a_family_tracks_at_its_speeds_and_does_no_harm_between_them(machine, tm
         print(f"  {speed:.2f} rev/s: {a:.3f}, {b:.3f}, {s:.3f}")
     assert rows[SLOW_SPEED][0] <= 0.15 and rows[FAST_SPEED][0] <= 0.15
     assert rows[MIDDLE][0] <= 1.2
-    status, out, _ = run(capsys, "check", machine["family"])
-    assert status == 0 and "scheduled loop: stable at" in out
 
 
 def test_family_refuses_members_of_another_structure(machine, tmp_path, capsys):
