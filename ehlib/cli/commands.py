@@ -26,16 +26,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import ident, learning, repetitive, stability, validation
+from ..core import robustness as robust
 from ..core.checks import integer, number
 from ..core.fixed_point import quantised
 from ..core.ident import PeriodicARXModel
 from ..core.learning import harmonic_basis
 from ..core.nominal import Nominal, periodic_mean
 from ..core.stability import MARGIN, check_model
-from ..core.structure_by_prediction import choose_by_prediction
+from ..core.instrumental import fit_periodic_iv
+from ..core.structure_by_prediction import METHODS, choose_by_prediction
 from ..deploy import export as exporting
 from ..files import logs, model_files
-from ..files.controller_files import StoredController, save_controller
+from ..files.controller_files import (WATCHDOG_K, StoredController, load_controller_file,
+                                     save_controller)
+from ..files.family_files import ControllerFamily, save_family
 from ..files.csv_tables import LogError
 from ..files.model_files import load_model, save_model
 from ..files.nominal_files import read_nominal, write_nominal
@@ -135,7 +139,7 @@ class Fitted:
 
 
 def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=None, units=None,
-        lti=False, max_order=6, max_delay=5):
+        lti=False, max_order=6, max_delay=5, method="ls", bounds=None, allow_outliers=False):
     """Fit eq. (13) to a log about its nominal and save the model (``python -m ehlib fit``).
 
     Parameters
@@ -166,6 +170,16 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
         The time-invariant model of eq. (11) instead (order and delay given).
     max_order, max_delay : int, optional
         The largest candidates of ``"auto"`` (6 and 5).
+    method : {"ls", "iv"}, optional
+        Least squares of eq. (13) (default) or instrumental variables, which sensor noise does
+        not bias (:mod:`ehlib.core.instrumental`), for the fit and for ``"auto"``'s candidates.
+    bounds : tuple of float, optional
+        ``(lower, upper)``: the machine's input limits; a log whose commands reach or pass them
+        is warned about (:func:`ehlib.files.logs.saturation`), as is one whose commands sit at
+        their extremes without them.
+    allow_outliers : bool, optional
+        Read a log with an isolated output sample far off its nominal, with a warning naming
+        its line (default False: refused).
 
     Returns
     -------
@@ -185,8 +199,13 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
     delay = delay if delay == "auto" else integer("delay", delay, low=0)
     if dt is not None:
         number("dt", dt, low=0, low_open=True)
-    u, y = logs.read_log(csv, period)
-    n, source = _nominal(nominal, period, u, y)
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
+    if method == "iv" and lti:
+        raise ValueError("method: iv fits the periodic model; use least squares with --lti")
+    u, y = logs.read_log(csv, period, allow_outliers=allow_outliers)
+    logs.warn_saturation(csv, u, bounds)
+    n, source = _nominal(nominal, period, u, y, log=csv)
     du, dy = n.deviations(u, y)
     choice = None
     if auto:
@@ -195,17 +214,18 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
         delays = range(1, integer("max_delay", max_delay, low=1) + 1) if delay == "auto" \
             else [delay]
         if nominal == "mean":              # each fold about its own training periods' mean
-            choice = choose_by_prediction(u, y, period, orders, delays, nb=nb, window=window)
+            choice = choose_by_prediction(u, y, period, orders, delays, nb=nb, window=window,
+                                          method=method)
         else:
             choice = choose_by_prediction(du, dy, period, orders, delays, nb=nb, window=window,
-                                      estimate_nominal=False)
+                                          estimate_nominal=False, method=method)
         order, delay, nb = choice.order, choice.delay, choice.nb
     model = fit_data(du, dy, period, order, delay, nb=nb, window=window, periodic=not lti,
-                          source=csv)
+                     source=csv, method=method)
     model = dataclasses.replace(model, dt=None if dt is None else float(dt),
                                 units=None if units is None else tuple(units))
     fitted_on = {"log": pathlib.Path(csv).name, "samples": int(u.size), "period": period,
-                 "nominal": source, "command": "python -m ehlib fit"}
+                 "nominal": source, "command": "python -m ehlib fit", "method": method}
     if choice is not None:
         rows = choice.table.round(4).to_dict(orient="records")
         fitted_on["structure"] = {"rule": choice.rule, "table": [
@@ -226,7 +246,8 @@ def validate(model_path, csv, nominal="model", period=None):
     csv : str or pathlib.Path
         The log it was not fitted on.
     nominal : str, optional
-        The nominal subtracted from the log (module docstring; default ``"model"``).
+        The nominal subtracted from the log (module docstring; default ``"model"``); ``"none"``
+        is refused for a model whose file keeps a nominal (its fit would flatter it).
     period : int, optional
         N, for a time-invariant model.
 
@@ -244,6 +265,10 @@ def validate(model_path, csv, nominal="model", period=None):
     """
     model = load_model(model_path)
     N = _period_of(model, period, model_path)
+    if nominal == "none" and model_files.load_nominal(model_path) is not None:
+        raise ValueError(f"nominal: 'none' scores the raw log against {model_path}, a model of "
+                         f"deviations about the nominal its file keeps: its fit would count the "
+                         f"nominal's own swing as reproduced; use --nominal model (the default)")
     u, y = logs.read_log(csv, N)
     n, source = _nominal(nominal, N, u, y, model_path, log=csv)
     du, dy = n.deviations(u, y)
@@ -291,6 +316,121 @@ def check(model_path, plants=(), band=None, margin=MARGIN, q_order=4, mu=1e-2, s
     return result["radii"]
 
 
+def plant_range(model_path, q_order=4, gain=1.0, margin=MARGIN, period=None):
+    """The range of plant gain and time scale over which the repetitive controller of eq. (15)
+    designed on a model file (Q of ``q_order``, update ``gain``) keeps its lifted radius below
+    ``1 - margin`` (:func:`ehlib.core.robustness.robust_range`).
+
+    Parameters
+    ----------
+    model_path : str or pathlib.Path
+        The model file.
+    q_order : int, optional
+        The Q filter's order (4).
+    gain : float, optional
+        The update gain (1).
+    margin : float, optional
+        The margin.
+    period : int, optional
+        N, for a time-invariant model.
+
+    Returns
+    -------
+    ehlib.core.robustness.RobustRange
+
+    Raises
+    ------
+    ValueError
+        A bad model file or argument.
+    """
+    model = load_model(model_path)
+    period = _period_of(model, period, model_path)
+    if not isinstance(model, PeriodicARXModel):
+        model = PeriodicARXModel.from_lti(model, period)
+    controller = repetitive.RepetitiveController(model, q_order=q_order, gain=gain)
+    return robust.robust_range(robust.repetitive_radius_on(controller), model, margin)
+
+
+def decisive(radii):
+    """The radii that decide a check: all but the learning's without a band (1 up to rounding
+    by construction, so ``undecided`` whatever the model)."""
+    if isinstance(radii, (str, bytes)) or not all(isinstance(r, stability.Radius) for r in radii):
+        raise ValueError("radii: expected a sequence of ehlib.core.stability.Radius")
+    return [r for r in radii if not (r.law == "learning" and "(no band)" in r.name)]
+
+
+def _stored_controller(stored):
+    """The :class:`ehlib.core.repetitive.RepetitiveController` a controller file holds (its
+    model and weights), for a check of the scheduled loop."""
+    if stored.model is None:
+        raise ValueError("model: the controller file keeps no model (an earlier ehlib's): "
+                         "design it again")
+    model = PeriodicARXModel(A=np.array(stored.model["A"], dtype=float),
+                             B=np.array(stored.model["B"], dtype=float),
+                             delay=int(stored.model["delay"]))
+    controller = repetitive.RepetitiveController(model, q_order=stored.q_order)
+    return controller.with_weights(stored.W)
+
+
+def family(members, out, schedule="interpolate", margin=MARGIN, points=5):
+    """Join controllers designed at several speeds into one family (``python -m ehlib family``)
+    and check the scheduled loop between the speeds; written only when it is stable at every
+    speed checked.
+
+    Parameters
+    ----------
+    members : sequence of (float, str or pathlib.Path)
+        ``(speed in revolutions a second, controller file)`` of each member.
+    out : str or pathlib.Path
+        The family file to write.
+    schedule : {"interpolate", "nearest"}, optional
+        Between members (:mod:`ehlib.files.family_files`).
+    margin : float, optional
+        The verdicts' margin.
+    points : int, optional
+        Speeds checked between two members (:func:`ehlib.core.robustness.scheduled_radii`).
+
+    Returns
+    -------
+    Joined
+
+    Raises
+    ------
+    ValueError
+        Fewer than two members, a bad controller file, members of different structure, two
+        members at one speed.
+    """
+    members = sorted(((float(v), pathlib.Path(p)) for v, p in members), key=lambda m: m[0])
+    if len(members) < 2:
+        raise ValueError("members: a family needs two or more speeds (--member SPEED=CTRL)")
+    speeds = [v for v, _ in members]
+    stored = [load_controller_file(p) for _, p in members]
+    joined = ControllerFamily(speeds, stored, schedule=schedule)
+    rows = []
+    if stored[0].law == "repetitive":
+        rows = robust.scheduled_radii([_stored_controller(c) for c in stored], speeds,
+                                      schedule=schedule, margin=margin, points=points)
+    stable = [r for r in rows if r["stable"]]
+    ok = len(stable) == len(rows)
+    joined.checks = {"margin": float(margin), "rows": rows, "all_stable": ok,
+                     "checked": "lifted radius of the scheduled loop on each neighbour's model "
+                                "time-scaled by the ratio of the speeds" if rows else
+                                "not checked (the learning law has no loop between trials)"}
+    path = save_family(joined, out) if ok else None
+    return Joined(family=joined, rows=rows, accepted=ok, path=path)
+
+
+@dataclass
+class Joined:
+    """What :func:`family` made: the ``family``, the ``rows`` of its scheduled check (speed,
+    radius, stable), whether it was ``accepted`` and written (``path``)."""
+
+    family: object
+    rows: list
+    accepted: bool
+    path: object
+
+
 @dataclass
 class Designed:
     """What :func:`design` made: the controller (``ctrl``, an
@@ -312,13 +452,17 @@ class Designed:
 IMPLAUSIBLE = 10.0
 
 
-def _plausible_reference(r, y, reference, what):
-    """Warn when the reference ``r`` spans more than :data:`IMPLAUSIBLE` times the range of
-    ``y`` (``what`` it is): a reference in other units than the output's."""
+def _plausible_reference(r, y, reference, what, refuse=False):
+    """Warn (or, with ``refuse``, refuse) when the reference ``r`` spans more than
+    :data:`IMPLAUSIBLE` times the range of ``y`` (``what`` it is): a reference in other units
+    than the output's."""
     span, seen = float(np.ptp(r)), float(np.ptp(y))
     if seen > 0 and span > IMPLAUSIBLE * seen:
-        warnings.warn(f"{reference}: the reference spans {span:.3g}, {span / seen:.0f} times "
-                      f"{what} ({seen:.3g}): in the output's units?", stacklevel=3)
+        message = (f"{reference}: the reference spans {span:.3g}, {span / seen:.0f} times "
+                   f"{what} ({seen:.3g}): in the output's units?")
+        if refuse:
+            raise ValueError(message + " (a reference is the output itself, in its units)")
+        warnings.warn(message, stacklevel=3)
 
 
 def _band_basis(N, band):
@@ -345,23 +489,66 @@ def _plant(path, period, model_path, periodic=True):
     return other
 
 
+def _require(require):
+    """``{"gain": (lo, hi), "timescale": (lo, hi)}`` from ``"gain=0.8:1.2,timescale=0.8:1.2"``
+    (or that dict), each range around 1."""
+    if require is None:
+        return {}
+    if isinstance(require, dict):
+        items = list(require.items())
+    else:
+        items = []
+        for part in str(require).split(","):
+            name, _, span = part.partition("=")
+            low, _, high = span.partition(":")
+            try:
+                items.append((name.strip(), (float(low), float(high))))
+            except ValueError:
+                raise ValueError(f"require: expected gain=LO:HI,timescale=LO:HI, got "
+                                 f"{require!r}") from None
+    out = {}
+    for name, (low, high) in items:
+        if name not in ("gain", "timescale"):
+            raise ValueError(f"require: expected gain and/or timescale, got {name!r}")
+        if not 0 < low <= 1 <= high:
+            raise ValueError(f"require: the {name} range {low:g}:{high:g} must hold 1")
+        out[name] = (float(low), float(high))
+    return out
+
+
+def _consistent(model, other, model_path, plant_path):
+    """A plant model of another sample time or units than the model: an error naming both."""
+    for name in ("dt", "units"):
+        a, b = getattr(model, name), getattr(other, name)
+        if a is not None and b is not None and a != b:
+            raise ValueError(f"{plant_path}: {name} {b!r}, but {model_path} has {a!r}: models "
+                             f"of one machine at one speed have one sample time and units")
+
+
 def design(model_path, reference, out, nominal="model", q_order=4, plant=None, margin=MARGIN,
-           law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output"):
+           law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output", gain=1.0,
+           bounds=None, require=None, watchdog=WATCHDOG_K, robustness=True):
     """Design a controller on a model file for a reference and write it, if it passes.
 
-    The repetitive law: the controller of eq. (15) on the model and its feedforward by offline
-    simulation of it (:func:`ehlib.core.repetitive.feedforward`), checked by the lifted radius of
-    eq. (16) on the model and on ``plant``. The learning law: the norm-optimal learning in the
-    harmonics 0 .. ``band`` (:class:`ehlib.core.learning.NormOptimalILC`), its first input the one
-    :data:`FIRST_TRIALS` trials reach on the model, checked by its trial-to-trial radius on the
-    model and on ``plant``. Written only when every radius is ``stable`` (below ``1 - margin``).
+    The repetitive law: the controller of eq. (15) on the model (its update ``gain``) and its
+    feedforward by offline simulation of it (:func:`ehlib.core.repetitive.feedforward`, within
+    ``bounds``), checked by the lifted radius of eq. (16) on the model and on ``plant``. The
+    learning law: the norm-optimal learning in the harmonics 0 .. ``band``
+    (:class:`ehlib.core.learning.NormOptimalILC`), its first input the one :data:`FIRST_TRIALS`
+    trials reach on the model, checked by its trial-to-trial radius on the model and on
+    ``plant``. Both: the range of plant gain and time scale over which the radius stays below
+    ``1 - margin`` (:func:`ehlib.core.robustness.robust_range`), refused when it does not cover
+    ``require``; the nominal input's RMS error recorded for the runtime's watchdog. Written only
+    when every radius is ``stable`` (below ``1 - margin``) and the range is as required.
 
     Parameters
     ----------
     model_path : str or pathlib.Path
         The periodic model file (its delay at least 1).
     reference : str or pathlib.Path
-        The reference table (:func:`ehlib.files.logs.read_reference`), in the output's units.
+        The reference table (:func:`ehlib.files.logs.read_reference`), in the output's units;
+        one that spans more than :data:`IMPLAUSIBLE` times the nominal output is refused
+        (another unit?).
     out : str or pathlib.Path
         The controller file to write.
     nominal : str, optional
@@ -380,6 +567,17 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         The learning's penalty and step.
     scheduling : {"output", "input"}, optional
         Eq. (15)'s scheduling (:class:`ehlib.core.repetitive.RepetitiveController`).
+    gain : float, optional
+        The repetitive update gain in (0, 2) (default 1: eq. 15).
+    bounds : tuple of float, optional
+        ``(lower, upper)``: the command's limits; the feedforward is learnt within them and
+        the runtime clamps to them.
+    require : str or dict, optional
+        ``"gain=LO:HI,timescale=LO:HI"``: the plant change the design must be stable over.
+    watchdog : float, optional
+        The watchdog's factor k (default 1.5); 0 or None: no watchdog.
+    robustness : bool, optional
+        Compute the range of plant change (default True; required by ``require``).
 
     Returns
     -------
@@ -388,14 +586,25 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     Raises
     ------
     ValueError
-        A bad file or argument: a model with delay 0, a time-invariant model, another period
-        in the plant, the reference or the nominal, a learning law without a band.
+        A bad file or argument: a model with delay 0, a time-invariant model, another period,
+        sample time or units in the plant, another period in the reference or the nominal, a
+        reference in other units, a learning law without a band, a nominal outside the bounds.
     """
     if law not in ("repetitive", "learning"):
         raise ValueError(f"law: expected 'repetitive' or 'learning', got {law!r}")
     if law == "repetitive" and band is not None:
         raise ValueError("band: the repetitive law has no band (it is the learning law's, "
                          "--law learning)")
+    required = _require(require)
+    if required and not robustness:
+        raise ValueError("require: needs the range of plant change (robustness=True)")
+    if watchdog not in (None, 0):
+        watchdog = number("watchdog", watchdog, low=1, low_open=True)
+    if bounds is not None:
+        low, high = (float(b) for b in bounds)
+        if not low < high:
+            raise ValueError(f"bounds: expected LO < HI, got {bounds!r}")
+        bounds = (low, high)
     model = load_model(model_path)
     if not isinstance(model, PeriodicARXModel):
         raise ValueError(f"{model_path}: a time-invariant model: fit the periodic model (the "
@@ -406,58 +615,90 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
                          f"that output; fit with --delay 1 or more")
     N = model.period
     other = None if plant is None else _plant(plant, N, model_path)
+    if other is not None:
+        _consistent(model, other, model_path, plant)
     r = quantised(logs.read_reference(reference, N))
     n, source = _nominal(nominal, N, model_path=model_path)
     u_nom, y_nom = quantised(n.input), quantised(n.output)
-    _plausible_reference(r, y_nom, reference, "the nominal output")
+    _plausible_reference(r, y_nom, reference, "the nominal output", refuse=True)
+    if bounds is not None and (u_nom.min() < bounds[0] or u_nom.max() > bounds[1]):
+        raise ValueError(f"bounds: the nominal input spans {u_nom.min():.4g} .. "
+                         f"{u_nom.max():.4g}, outside {bounds[0]:g} .. {bounds[1]:g}")
     r_delta = r - y_nom
+    nominal_rms = float(np.sqrt(np.mean(r_delta ** 2)))
     names = (pathlib.Path(model_path).name, None if plant is None else pathlib.Path(plant).name)
     common = dict(nominal_input=u_nom, nominal_output=y_nom, reference=r, dt=model.dt,
-                  units=model.units, margin=float(margin),
+                  units=model.units, margin=float(margin), bounds=bounds,
+                  nominal_rms=nominal_rms if watchdog not in (None, 0) and nominal_rms > 0
+                  else None, watchdog_k=WATCHDOG_K if watchdog in (None, 0) else watchdog,
+                  model={"A": model.A.tolist(), "B": model.B.tolist(), "delay": model.delay},
                   source={"model": names[0], "plant": names[1],
                           "reference": pathlib.Path(reference).name, "nominal": source})
-    details = {}
+    details = {"nominal_rms": nominal_rms}
+    deviation_bounds = None if bounds is None else (bounds[0] - u_nom, bounds[1] - u_nom)
     if law == "repetitive":
         controller = repetitive.RepetitiveController(model, q_order=q_order,
-                                                     scheduling=scheduling)
-        ff, run = repetitive.feedforward(model, r_delta, controller=controller)
+                                                     scheduling=scheduling, gain=gain)
+        ff, run = repetitive.feedforward(model, r_delta, controller=controller,
+                                         bounds=deviation_bounds)
+        if bounds is not None:
+            ff = quantised(np.clip(u_nom + ff, bounds[0], bounds[1]) - u_nom)
         radii = [stability.repetitive_radius(controller, None, names[0], margin)]
         if other is not None:
             radii.append(stability.repetitive_radius(controller, other, names[1], margin))
-        ctrl = StoredController(law="repetitive", feedforward=ff, W=controller.W, L=controller.L,
-                                q_order=controller.q_half, radii=[x.as_dict() for x in radii],
-                                settings={"scheduling": scheduling,
-                                          "feedforward_cycles": int(run.cycles_total)}, **common)
-        details = {"feedforward_converged": bool(run.converged),
-                   "feedforward_cycles": int(run.cycles_total),
-                   "model_error_rms": float(np.sqrt(np.mean(run.error[-1] ** 2)))}
+        radius_on = robust.repetitive_radius_on(controller)
+        details.update({"feedforward_converged": bool(run.converged),
+                        "feedforward_cycles": int(run.cycles_total),
+                        "model_error_rms": float(np.sqrt(np.mean(run.error[-1] ** 2))),
+                        "noise_fed_back": robust.noise_gain(controller), "gain": float(gain)})
+        settings = {"scheduling": scheduling, "feedforward_cycles": int(run.cycles_total),
+                    "gain": float(gain), "noise_fed_back": details["noise_fed_back"]}
         refused = None if run.converged else (
             f"the feedforward did not settle in {run.cycles_total} periods on the model")
+        stored = dict(feedforward=ff, W=controller.W, L=controller.L, q_order=controller.q_half)
     else:
         if band is None:
             raise ValueError("band: the learning law needs its band (--band H): without one its "
                              "convergence cannot be checked")
+        if gain != 1.0:
+            raise ValueError("gain: the repetitive law's update gain (the learning law has "
+                             "--step)")
         G = learning.lifted_operator(model)
         law_ = learning.NormOptimalILC(G, mu=mu, step=step, basis=_band_basis(N, band))
         u = np.zeros(N)
         for _ in range(FIRST_TRIALS):
             u = law_.update(u, r_delta - G @ u)
+        if bounds is not None:
+            u = np.clip(u_nom + u, bounds[0], bounds[1]) - u_nom
         radii = [stability.learning_radius(law_, None, names[0], margin)]
         if other is not None:
             radii.append(stability.learning_radius(law_, learning.lifted_operator(other),
                                                    names[1], margin))
-        ctrl = StoredController(law="learning", feedforward=quantised(u), W=np.zeros((N, 0)), L=0,
-                                q_order=0, radii=[x.as_dict() for x in radii],
-                                settings={"band": int(band), "mu": float(mu),
-                                          "step": float(step), "first_trials": FIRST_TRIALS},
-                                **common)
-        details = {"model_error_rms": float(np.sqrt(np.mean((r_delta - G @ u) ** 2)))}
+
+        def radius_on(p):
+            return law_.spectral_radius(learning.lifted_operator(p))
+
+        details["model_error_rms"] = float(np.sqrt(np.mean((r_delta - G @ u) ** 2)))
+        settings = {"band": int(band), "mu": float(mu), "step": float(step),
+                    "first_trials": FIRST_TRIALS}
         refused = None
+        stored = dict(feedforward=quantised(u), W=np.zeros((N, 0)), L=0, q_order=0)
     unstable = [x for x in radii if x.verdict != "stable"]
     if unstable and refused is None:
         refused = "; ".join(f"{x.verdict} on {x.on} ({x.name}: "
                             f"{stability.radius_text(x.value)}, margin {x.margin:g})"
                             for x in unstable)
+    found = robust.robust_range(radius_on, model, margin) if robustness else None
+    if found is not None:
+        details["robustness"] = found
+        short = [f"{kind} {lo:g}:{hi:g}" for kind, (lo, hi) in required.items()
+                 if not found.covers(kind, lo, hi)]
+        if short and refused is None:
+            refused = (f"the range of plant change is smaller than required ({', '.join(short)}:"
+                       f" {found.text()}); a lower --gain widens it")
+    ctrl = StoredController(law=law, radii=[x.as_dict() for x in radii], settings=settings,
+                            robustness={} if found is None else found.as_dict(), **stored,
+                            **common)
     path = None if refused else save_controller(ctrl, out)
     return Designed(ctrl=ctrl, radii=radii, accepted=refused is None, reason=refused or "",
                     path=path, nominal_source=source, details=details)
@@ -489,28 +730,49 @@ def export(ctrl_path, fmt, out):
 
 @dataclass
 class Learnt:
-    """What :func:`learn` made: the ``next_input`` (N,) and the file ``path``, the trial's
-    ``trial_rms`` (the RMS of its error averaged over its periods after the first),
-    ``predicted_rms`` (the error the model predicts for the next input), the law's ``radius``
-    (:class:`ehlib.core.stability.Radius`) and ``periods`` used."""
+    """What :func:`learn` made: the ``next_input`` (N,) and the file ``path`` (None when
+    refused), the trial's ``trial_rms`` (the RMS of its error averaged over its periods after
+    the first) and ``noise`` (the RMS standard error of that average, from the spread between
+    the periods), ``predicted_rms`` (the error the model predicts for the next input), the
+    law's ``radius`` (:class:`ehlib.core.stability.Radius`), ``periods`` used, whether it was
+    ``accepted`` and the ``reason`` when not; with ``previous``, the ``previous_predicted`` and
+    ``previous_trial`` RMS errors it was compared with."""
 
     next_input: np.ndarray
-    path: pathlib.Path
+    path: object
     trial_rms: float
     predicted_rms: float
     radius: object
     periods: int
+    noise: float = 0.0
+    accepted: bool = True
+    reason: str = ""
+    previous_predicted: float | None = None
+    previous_trial: float | None = None
+
+
+#: ``learn --previous`` stops when the measured error exceeds the prediction (or the trial
+#: before) by more than this many times the noise of the trial's averaged error.
+NOISE_ALLOWANCE = 3.0
 
 
 def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step=0.5,
-          margin=MARGIN):
+          margin=MARGIN, previous=None):
     """The next trial's input from a measured trial: the norm-optimal update of
-    :class:`ehlib.core.learning.NormOptimalILC` on the model's lifted operator.
+    :class:`ehlib.core.learning.NormOptimalILC` on the model's lifted operator, written with
+    the error the model predicts for it.
 
     The trial log holds one input, repeated every period (checked: its spread between periods
     at most :data:`HELD` of its largest value); the error ``r - y`` is averaged over the
-    periods after the first (its transient; with one period, that one). The update is refused
-    when the law's trial-to-trial radius on the model is ``unstable``.
+    periods after the first (its transient; with one period, that one), and the noise of that
+    average is the RMS over the points of its standard error. The update is refused (nothing
+    written) when the law's trial-to-trial radius on the model is not ``stable`` (without a
+    band it is 1 up to rounding: give one). With ``previous`` (the file an earlier ``learn``
+    wrote, whose input this trial ran) the trial's error is compared with what was predicted
+    for it and with the trial before: when it exceeds either by more than
+    :data:`NOISE_ALLOWANCE` times the noise, the model no longer describes the plant, and
+    nothing is written. The file written has the columns ``point,input,predicted_error,
+    trial_error`` (the error predicted for the next trial, and the one measured in this).
 
     Parameters
     ----------
@@ -521,13 +783,15 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     reference : str or pathlib.Path
         The reference table.
     out : str or pathlib.Path
-        The next input's table to write (``point,input``).
+        The next input's table to write.
     band : int, optional
         The learning band (harmonics 0 .. band).
     bounds : tuple of float, optional
-        ``(lower, upper)`` limits of the next input (not with a band).
+        ``(lower, upper)`` limits of the next input (with a band too: the change stays in it).
     mu, step, margin : float, optional
         The law's penalty and step, the verdict's margin.
+    previous : str or pathlib.Path, optional
+        The file of the ``learn`` that gave this trial's input.
 
     Returns
     -------
@@ -536,8 +800,8 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     Raises
     ------
     ValueError
-        A bad file or argument, an input that changes from period to period, a band together
-        with bounds, a law whose radius on the model is unstable.
+        A bad file or argument, an input that changes from period to period, a trial that
+        did not run the input of ``previous``.
     """
     model = load_model(model_path)
     if not isinstance(model, PeriodicARXModel):
@@ -552,26 +816,58 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     if spread > HELD * max(float(np.max(np.abs(held))), 1e-300):
         raise ValueError(f"{log}: the input changes from period to period (by up to "
                          f"{spread:.3g}): a learning trial holds one input for all its periods")
-    if band is not None and bounds is not None:
-        raise ValueError("bounds: not with a band (the bounded update is not restricted to the "
-                         "band)")
     Y = y.reshape(periods, N)
     _plausible_reference(r, y, reference, f"the output of {log}")
-    e = r - (Y[1:].mean(axis=0) if periods > 1 else Y[0])
+    used = Y[1:] if periods > 1 else Y
+    e = r - used.mean(axis=0)
+    noise = float(np.sqrt(np.mean(used.var(axis=0, ddof=1) / used.shape[0]))) \
+        if used.shape[0] > 1 else 0.0
+    trial_rms = float(np.sqrt(np.mean(e ** 2)))
     G = learning.lifted_operator(model)
     basis = None if band is None else _band_basis(N, band)
     law = learning.NormOptimalILC(G, mu=mu, step=step, basis=basis, bounds=bounds)
     radius = stability.learning_radius(law, None, pathlib.Path(model_path).name, margin)
-    if radius.verdict == "unstable":
-        raise ValueError(f"{model_path}: the learning diverges on its own model ({radius.text()})")
     nxt = law.update(held, e)
+    predicted = e - G @ (nxt - held)
+    done = Learnt(next_input=nxt, path=None, trial_rms=trial_rms,
+                  predicted_rms=float(np.sqrt(np.mean(predicted ** 2))), radius=radius,
+                  periods=periods, noise=noise)
+    if radius.verdict != "stable":
+        done.accepted = False
+        done.reason = (f"the learning's radius on its own model is {radius.verdict} "
+                       f"({stability.radius_text(radius.value)})"
+                       + ("; without a band it decides nothing: give one (--band H)"
+                          if band is None else ""))
+        return done
+    if previous is not None:
+        before = logs.read_prediction(previous, N)
+        moved = float(np.max(np.abs(before["input"] - held)))
+        if moved > 1e-9 * max(float(np.max(np.abs(held))), 1e-300):
+            raise ValueError(f"{log}: the trial's input differs from the input of {previous} "
+                             f"(by up to {moved:.3g}): give the file whose input it ran")
+        done.previous_predicted = float(np.sqrt(np.mean(before["predicted_error"] ** 2)))
+        done.previous_trial = float(np.sqrt(np.mean(before["trial_error"] ** 2)))
+        allowance = NOISE_ALLOWANCE * noise
+        if trial_rms > done.previous_predicted + allowance:
+            done.accepted = False
+            done.reason = (f"the trial's RMS error {trial_rms:.4g} exceeds the "
+                           f"{done.previous_predicted:.4g} its model predicted by more than "
+                           f"the noise ({NOISE_ALLOWANCE:g} x {noise:.3g})")
+        elif trial_rms > done.previous_trial + allowance:
+            done.accepted = False
+            done.reason = (f"the trial's RMS error {trial_rms:.4g} grew from the "
+                           f"{done.previous_trial:.4g} of the trial before by more than the "
+                           f"noise ({NOISE_ALLOWANCE:g} x {noise:.3g})")
+        if not done.accepted:
+            done.reason += ": the model no longer describes the plant (fit it again)"
+            return done
     path = pathlib.Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("point,input\n" + "\n".join(f"{j},{v!r}" for j, v in
-                                                enumerate(nxt.tolist())) + "\n")
-    return Learnt(next_input=nxt, path=path, trial_rms=float(np.sqrt(np.mean(e ** 2))),
-                  predicted_rms=float(np.sqrt(np.mean((e - G @ (nxt - held)) ** 2))),
-                  radius=radius, periods=periods)
+    path.write_text("point,input,predicted_error,trial_error\n" + "\n".join(
+        f"{j},{v!r},{p!r},{m!r}" for j, (v, p, m) in
+        enumerate(zip(nxt.tolist(), predicted.tolist(), e.tolist()))) + "\n")
+    done.path = path
+    return done
 
 
 # --------------------------------------------------------------------------------------------
@@ -615,8 +911,11 @@ def fit_log(path, period, order, delay, nb=None, window=0, periodic=True):
                     source=path)
 
 
-def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, source="data"):
-    """:func:`fit_log` on data already read (``source`` names them in the errors)."""
+def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, source="data",
+             method="ls"):
+    """:func:`fit_log` on data already read (``source`` names them in the errors); ``method``
+    ``"iv"`` fits the periodic model by instrumental variables
+    (:func:`ehlib.core.instrumental.fit_periodic_iv`)."""
     period = integer("period", period, low=1)
     order, delay = integer("order", order, low=0), integer("delay", delay, low=0)
     nb = order if nb is None else integer("nb", nb, low=0)
@@ -627,6 +926,8 @@ def fit_data(u, y, period, order, delay, nb=None, window=0, periodic=True, sourc
                        f"{need} parameters (order {order}, nb {nb}, window {window}); log "
                        f"more periods or lower the order")
     try:
+        if periodic and method == "iv":
+            return fit_periodic_iv(u, y, period, order, nb, delay, window=window)
         if periodic:
             return ident.fit_periodic_arx(u, y, period=period, na=order, nb=nb, delay=delay,
                                           window=window)
