@@ -1,5 +1,5 @@
 """The README's "Results at a glance", written from the committed data: the answer to "does the
-paper reproduce?" (:func:`ehlib.report.summaries.answer`), the ledger's two verdicts for the main
+paper reproduce?" (:func:`ehlib.report.summaries.answer_parts`), the ledger's two verdicts for the main
 designs, Table 1 for seed 0 beside the medians over the seeds, and what the modified method
 changes. It replaces the text between the README's two result markers; ``tests/test_readme.py``
 fails when the README's section is not what this script writes from the committed data.
@@ -65,12 +65,16 @@ def section():
     ladder, baseline = summaries.read("paper_diagnosis"), summaries.read("baseline_study")
     seeds = int(claims.seeds.min())
     changes = "\n".join(f"- {c}" for c in designs.MODIFIED)
-    return f"""**Does the paper reproduce?** {summaries.answer(claims, ladder, baseline)}
+    answer = "\n".join(f"- {part}" for part in summaries.answer_parts(claims, ladder, baseline))
+    return f"""**Does the paper reproduce?**
+
+{answer}
 
 **How each claim is judged.** Every claim of the paper is tested over {seeds} seeds of the
 simulated rig by a criterion on a per-seed quantity, kept with every revision and its reason in
 `data/criteria.csv`. The criteria were first written with the ledger, after the seed and variant
-studies had been run and committed, and revised once in review; the studies were then run again.
+studies had been run and committed; they were revised once, in review, while the studies were run
+again for the renamed designs.
 Each row of `data/claims.csv` (`ehlib.report.ledger`, `scripts/claims.py`, the book's *Claims
 ledger*) has two verdicts. The *direction*, decided by the distribution-free 95% interval of the
 median over the seeds: *holds* (the interval on the claim's side, the claim counting on at least

@@ -51,7 +51,7 @@ def test_the_documented_defaults_of_the_learning_laws():
                                               "floor": 1e-6}
     assert defaults(learning.run_learning)["hold"] == 3
     assert defaults(repetitive.feedforward) == {"max_cycles": 400, "tol": 1e-3,
-                                                "controller": None}
+                                                "controller": None, "bounds": None}
     assert defaults(evaluation.evaluate_input) == {"cycles": 10, "settle": 3, "online": None}
 
 

@@ -67,10 +67,12 @@ def test_the_command_line_writes_the_exact_model_that_validate_and_check_accept(
     assert "only a simulator" in model_files.fitted_on(out)["linearisation"]
     log = tmp_path / "log.csv"
     du = ident.held_uniform(20 * N, 1e-7, hold=7, seed=5)
-    y = _deviation_run(nominal, model_files.load_nominal(out).output, du)
-    log.write_text("input,output\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(du.tolist(),
-                                                                            y.tolist())) + "\n")
-    assert main(["validate", str(out), "--csv", str(log), "--nominal", "none"]) == 0
+    kept = model_files.load_nominal(out)
+    y = _deviation_run(nominal, kept.output, du)
+    u_abs, y_abs = np.tile(kept.input, 20) + du, np.tile(kept.output, 20) + y
+    log.write_text("input,output\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(u_abs.tolist(),
+                                                                            y_abs.tolist())) + "\n")
+    assert main(["validate", str(out), "--csv", str(log)]) == 0     # about the nominal it keeps
     assert main(["linearise", "--nominal", str(tmp_path / "missing.csv"), "--out",
                  str(out)]) == 2
 

@@ -31,7 +31,7 @@ def test_the_documented_defaults():
                                                  "bounds": None, "basis": None}
     assert defaults(learning.run_learning)["hold"] == 3
     assert defaults(repetitive.feedforward) == {"max_cycles": 400, "tol": 1e-3,
-                                                "controller": None}
+                                                "controller": None, "bounds": None}
     assert defaults(evaluate_input) == {"cycles": 10, "settle": 3, "online": None}
     assert defaults(accept) == {"k": 2.0, "batch": evaluation.BATCH}
 

@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from ehlib.experiments import designs  # noqa: E402
-from ehlib.report import known_answers, plots, summaries
+from ehlib.report import ledger, known_answers, plots, summaries
 from ehlib.studies import jobs as studies, kinds
 from ehlib.core.ident import PeriodicARXModel  # noqa: E402
 from ehlib.files.csv_tables import DATA_DIR  # noqa: E402
@@ -161,7 +161,27 @@ def _drawings():
         "band_tradeoff": lambda: plots.band_tradeoff(
             summaries.band_summary(bands[bands.set == "choice"]),
             chosen=kinds.band_label(designs.LEARNING_BAND)),
+        "claims_matrix": lambda: plots.claims_matrix(
+            ledger.load(), {"paper-output": "paper, output", "paper-input": "paper, input",
+                            "modified-structure": "modified", "learning": "headline",
+                            "baseline": "baseline"}),
+        "diagnosis_ladder": lambda: plots.diagnosis_ladder(_ladder()),
     }
+
+
+def _ladder():
+    """A diagnosis summary of the shape :func:`ehlib.report.summaries.diagnosis_summary` gives."""
+    rows = []
+    for rig in ("as-built", "paper-matched"):
+        for k, rung in enumerate(("exact", "noise-free-400", "noise-free-100", "as-written")):
+            for scheduling in ("output", "input"):
+                m1, m2 = 0.5 + 0.2 * k, 0.3 + 0.25 * k
+                rows.append({"rung": rung, "scheduling": scheduling, "rig": rig,
+                             "it1_ratio_median": m1, "it1_ci_low": m1 - 0.05,
+                             "it1_ci_high": m1 + 0.05 if k < 3 else np.inf,
+                             "it2_ratio_median": m2, "it2_ci_low": m2 - 0.1,
+                             "it2_ci_high": m2 + 0.1})
+    return pd.DataFrame(rows)
 
 
 DRAWINGS = _drawings()

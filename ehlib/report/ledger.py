@@ -721,8 +721,8 @@ def rigs_where(table, claim, design, rigs, ok=("holds", "holds in part")):
 
 def size_said(r, mark="*"):
     """A ledger row's size verdict as the prose says it, with the paper's value and the range of
-    ours: "size: *above the paper's value* (0.44; ours 0.61-1.05 over 20 seeds)"; "" where the
-    size is not comparable."""
+    ours: "size: *above the paper's value*, the paper 0.44 against ours 0.61 to 1.05 over 20
+    seeds"; "" where the size is not comparable."""
     if r["size"] == "not comparable":
         return ""
     digits = 0 if abs(r.paper) >= 10 or r.paper == 0 and r.seed_max >= 10 else 2
@@ -732,8 +732,8 @@ def size_said(r, mark="*"):
     while digits < 6 and len({round(v, digits) for v in ends}) < len(set(ends)):
         digits += 1                            # the digits that tell the numbers apart
     f = lambda v: f"{v:.{digits}f}" if math.isfinite(v) else ("no result" if v > 0 else "-inf")  # noqa: E731
-    return (f"size: {mark}{r['size']}{mark} (the paper {f(r.paper)}; ours {f(r.seed_min)} to "
-            f"{f(r.seed_max)} over {int(r.seeds)} seeds)")
+    return (f"size: {mark}{r['size']}{mark}, the paper {f(r.paper)} against ours "
+            f"{f(r.seed_min)} to {f(r.seed_max)} over {int(r.seeds)} seeds")
 
 
 #: The clauses a sentence says of a claim, by its direction: claim -> (if it holds, if it does

@@ -343,43 +343,58 @@ def _improves(row, k):
     return bool(row[f"it{k}_ci_high"] < 1)
 
 
+def _ratio_words(v):
+    return f"{v:.2f}" if np.isfinite(v) else "no result"
+
+
 def ladder_said(summary):
-    """What the diagnosis ladder (:func:`diagnosis_summary`) says, in words from its numbers:
-    for each rig and scheduling, the median first-iteration ratio on each rung (result over the
-    baseline, RMS) and the rung at which the improvement is lost (the first, going down from the
-    exact model, whose interval reaches 1), or that none improves, or that every one does."""
-    rigs = list(dict.fromkeys(summary.rig))
+    """What the diagnosis ladder (:func:`diagnosis_summary`) says, in words from its numbers. For
+    each rig: the median first-iteration ratio (result over the baseline, RMS) on each rung
+    under both scheduling conventions, and where the improvement is lost: at the first rung,
+    going down from the rig's exact linearisation, whose interval reaches 1 under both
+    conventions; where not even the exact model improves it, the lifted spectral radius of the
+    loop designed on it, on that model (how slowly eq. (15) learns there)."""
     rungs = [r for r in RUNG_WORDS if r in set(summary.rung)]
-    if not rungs or set(summary.rung) - set(RUNG_WORDS):
+    if rungs != list(RUNG_WORDS):
         raise ValueError(f"summary: expected the rungs {', '.join(RUNG_WORDS)}, got "
                          f"{sorted(set(summary.rung))}")
-    parts = []
-    for rig in rigs:
-        for scheduling in dict.fromkeys(summary.scheduling):
-            g = summary[(summary.rig == rig) & (summary.scheduling == scheduling)]
-            g = g.set_index("rung").loc[rungs]
-            medians = ", ".join(f"{g.loc[r, 'it1_ratio_median']:.2f}" for r in rungs)
-            good = [_improves(g.loc[r], 1) for r in rungs]
-            if all(good):
-                where = "every rung improves it"
-            elif not good[0]:
-                where = "not even the exact model improves it"
-            else:
-                lost = rungs[good.index(False)]
-                where = f"the improvement is lost {RUNG_WORDS[lost]}"
-            parts.append(f"on the {rig} rig, {scheduling}-scheduled, the first iteration's result "
-                         f"over the baseline is {medians} (median; {', '.join(rungs)}): {where}")
-    text = "; ".join(parts)
-    return text[0].upper() + text[1:] + "."
+    schedulings = list(dict.fromkeys(summary.scheduling))
+    paper_first = ledger.CLAIMS["iteration-1-improves"].paper
+    sentences = []
+    for rig in dict.fromkeys(summary.rig):
+        g = summary[summary.rig == rig].set_index(["rung", "scheduling"])
+        steps = "; ".join(
+            f"{RUNG_WORDS[r]}, " + " and ".join(
+                _ratio_words(g.loc[(r, sch), "it1_ratio_median"]) for sch in schedulings)
+            for r in rungs)
+        good = [any(_improves(g.loc[(r, sch)], 1) for sch in schedulings) for r in rungs]
+        if all(good):
+            where = "every rung improves it"
+        elif not good[0]:
+            radius = min(g.loc[("exact", sch), "radius_median"] for sch in schedulings)
+            where = ("not even the exact model improves it, so the gain is lost in the method "
+                     "itself on this rig, before any identification: "
+                     + (f"the loop of eq. (15) designed on the exact model has a lifted "
+                        f"spectral radius of {radius:.5f} on it (a revolution removes "
+                        f"{100 * (1 - radius):.3f}% of its slowest error)" if radius < 1 else
+                        f"the loop of eq. (15) designed on the exact model is unstable on it "
+                        f"(lifted spectral radius {radius:.4g})"))
+        else:
+            where = f"the improvement is lost {RUNG_WORDS[rungs[good.index(False)]]}"
+        sentences.append(f"on the {rig} rig, {steps}: {where}")
+    return (f"The first iteration's result over the baseline's RMS error (median over the seeds, "
+            f"{' and '.join(s + '-scheduled' for s in schedulings)}; the paper: "
+            f"{paper_first:.2f}), " + ". And ".join(sentences) + ".")
 
 
-def answer(claims, ladder, baseline):
-    """The answer to "does the paper reproduce?", in words from the committed studies: the
-    paper's design as written after two iterations under each reading of its scheduling, on the
-    as-built and the paper-matched rig (the ledger's direction and size,
-    :func:`ehlib.report.ledger.said`); the two rigs' baselines against the paper's; where the
-    diagnosis ladder finds the gain lost (:func:`ladder_said`); and what the modified method and
-    the headline design add, named as additions. Plain text (no Markdown marks), for glue."""
+def answer_parts(claims, ladder, baseline):
+    """The answer to "does the paper reproduce?", in words from the committed studies, in its
+    parts (a list of sentences, the way the README lists them): the paper's design as written
+    after two iterations under each reading of its scheduling on the as-built rig, the same on
+    the paper-matched rig (the ledger's direction and size, :func:`ehlib.report.ledger.said`);
+    the two rigs' baselines against the paper's; where the diagnosis ladder finds the gain lost
+    (:func:`ladder_said`); and what the modified method and the headline design add, named as
+    additions. Plain text (no Markdown marks), for glue."""
     def said(name, rig="as-built"):
         return ledger.said(claims, name, mark="", rig=rig)
 
@@ -393,20 +408,28 @@ def answer(claims, ladder, baseline):
     mod = ledger.lookup(claims, "two-iterations-improve", "modified-structure")
     learn = ledger.lookup(claims, "two-iterations-improve", "learning")
     seeds = int(claims.seeds.min())
-    return (
+    lost = ladder_said(ladder)
+    return [
         f"The paper's design as written (order 18 models fitted point by point from 100 "
         f"revolutions, the controller of eq. 15, its feedforward and scalings), over {seeds} "
-        f"seeds of the simulated rig: on the as-built rig, output-scheduled, "
-        f"{said('out_two')}; input-scheduled, {said('in_two')}. On the rig matched to the "
-        f"paper's baseline, output-scheduled, {said('out_two', 'paper-matched')}; "
-        f"input-scheduled, {said('in_two', 'paper-matched')}. The baselines (max/RMS on the "
-        f"11.4 mm cam, median over the seeds): as built {base('as-built')}, paper-matched "
-        f"{base('paper-matched')}, the paper's "
-        f"{paper.value('max_error', 'nominal 11.4')}/{paper.value('rms_error', 'nominal 11.4')} "
-        f"µm. Where the gain is lost (the diagnosis ladder): {ladder_said(ladder)} Beyond the "
-        f"paper, as additions: a modified method that chooses its models' structure from data "
-        f"by a criterion the paper does not have (modified-structure): {said('mod_two')}, a "
-        f"median of {100 * mod['median']:.0f}% of the baseline's RMS error (the paper's two "
-        f"iterations: {100 * two:.0f}%); and the headline design, which learns from the "
-        f"measured error with the periodic model as its direction: {said('learn_two')}, "
-        f"{100 * learn['median']:.0f}%.")
+        f"seeds of the simulated rig as built: output-scheduled, {said('out_two')}; "
+        f"input-scheduled, {said('in_two')}.",
+        f"On the rig matched to the paper's baseline: output-scheduled, "
+        f"{said('out_two', 'paper-matched')}; input-scheduled, "
+        f"{said('in_two', 'paper-matched')}.",
+        f"The baselines (max/RMS on the 11.4 mm cam, median over the seeds): as built "
+        f"{base('as-built')}, paper-matched {base('paper-matched')}, the paper's "
+        f"{paper.value('max_error', 'nominal 11.4'):.0f}/"
+        f"{paper.value('rms_error', 'nominal 11.4'):.0f} µm.",
+        f"Where the gain is lost, by the diagnosis ladder: {lost[0].lower()}{lost[1:]}",
+        f"Beyond the paper, as additions: a modified method that chooses its models' structure "
+        f"from data by a criterion the paper does not have (modified-structure): "
+        f"{said('mod_two')}, a median of {100 * mod['median']:.0f}% of the baseline's RMS error "
+        f"(the paper's two iterations: {100 * two:.0f}%); and the headline design, which learns "
+        f"from the measured error with the periodic model as its direction: "
+        f"{said('learn_two')}, {100 * learn['median']:.0f}%."]
+
+
+def answer(claims, ladder, baseline):
+    """:func:`answer_parts` as one paragraph."""
+    return " ".join(answer_parts(claims, ladder, baseline))

@@ -27,6 +27,10 @@ def _text(value, decimals):
         number = float(value)
         if math.isnan(number):
             return DASH
+        if math.isinf(number):                 # a run that gave no result
+            return "no result" if number > 0 else "-inf"
+        if abs(number) >= 1e6:                 # an unstable loop's radius, a condition number
+            return f"{number:.2g}"
         return f"{number:.{decimals}f}" if decimals else f"{round(number):d}"
     return str(value)
 

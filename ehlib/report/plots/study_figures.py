@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ...studies.kinds import SPECTRUM_BANDS_HZ
-from .appearance import MIN_FONT_PT, MM, UM, figure, legend_above
+from .appearance import FIGURE_WIDTH_IN, MIN_FONT_PT, MM, UM, figure, legend_above
 
 
 def order_map(summary, axes=None, value="rms_ratio"):
@@ -120,7 +120,11 @@ def claims_matrix(claims, designs, rig="as-built", ax=None):
     rows = [c for c in dict.fromkeys(t.claim) if set(t[t.claim == c].design) & set(designs)]
     cols = list(designs)
     if ax is None:
-        _, ax = figure(height=0.3 * len(rows) + 1.2)
+        height = 0.42 * len(rows) + 1.9
+        fig, ax = plt.subplots(figsize=(FIGURE_WIDTH_IN, height))
+        # the claims' names inside the figure's width (9 pt: about 0.07 in a character)
+        fig.subplots_adjust(left=min(0.55, 0.07 * max(map(len, rows)) / FIGURE_WIDTH_IN + 0.01),
+                            right=0.995, top=1 - 0.75 / height, bottom=1.05 / height)
     ax.set_xlim(-0.5, len(cols) - 0.5)
     ax.set_ylim(len(rows) - 0.5, -0.5)
     for i, claim in enumerate(rows):
@@ -129,16 +133,20 @@ def claims_matrix(claims, designs, rig="as-built", ax=None):
             if hit.empty:
                 continue
             r = hit.iloc[0]
+            untestable = r.direction == "not testable here"
             ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1,
                                        facecolor=DIRECTION_COLOURS[r.direction],
-                                       edgecolor="white", linewidth=1.5,
-                                       hatch="//" if r.direction == "not testable here" else None))
-            text = _short(r["median"])
+                                       edgecolor="0.7" if untestable else "white", linewidth=1.5,
+                                       hatch="//" if untestable else None))
+            # a quantity of whole numbers (points, per cent) is shown as one
+            whole = all(float(v).is_integer() for v in (r.seed_min, r.seed_max, r.paper)
+                        if np.isfinite(v))
+            text = _short(r["median"], whole)
             if np.isfinite(r.paper) and r.direction not in ("not testable here",
                                                              "not applicable"):
-                text += f" {SIZE_MARKS[r['size']]} {_short(r.paper)}"
+                text += f"\n{SIZE_MARKS[r['size']]} {_short(r.paper, whole)}"
             ax.text(j, i, text, ha="center", va="center", fontsize=MIN_FONT_PT)
-    ax.set_xticks(range(len(cols)), [designs[d] for d in cols])
+    ax.set_xticks(range(len(cols)), [designs[d].replace(", ", ",\n") for d in cols])
     ax.xaxis.tick_top()
     ax.set_yticks(range(len(rows)), rows)
     ax.tick_params(length=0)
@@ -148,16 +156,20 @@ def claims_matrix(claims, designs, rig="as-built", ax=None):
     handles = [plt.Rectangle((0, 0), 1, 1, facecolor=c, edgecolor="#999999",
                              hatch="//" if v == "not testable here" else None)
                for v, c in DIRECTION_COLOURS.items()]
-    ax.legend(handles, list(DIRECTION_COLOURS), loc="upper center", bbox_to_anchor=(0.5, 0.0),
-              ncol=4, fontsize=MIN_FONT_PT, frameon=False)
+    ax.legend(handles, list(DIRECTION_COLOURS), loc="upper right", bbox_to_anchor=(1.0, -0.01),
+              ncol=3, fontsize=MIN_FONT_PT, frameon=False, handlelength=1.2,
+              columnspacing=0.8)
     return ax
 
 
-def _short(v):
-    """A number as the matrix shows it: three significant digits, "-" for no result."""
+def _short(v, whole=False):
+    """A number as the matrix shows it: two decimals below 10, none above ("no result" where
+    infinite); a quantity of ``whole`` numbers as it is (a median may end in .5)."""
     if not np.isfinite(v):
         return "no result"
-    return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
+    if whole:
+        return f"{v:g}"
+    return f"{v:.0f}" if abs(v) >= 10 else f"{v:.2f}"
 
 
 def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=None):
@@ -166,8 +178,8 @@ def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=No
     exact linearisation to the paper's design as written; for each scheduling convention the
     median over the seeds of the first and the second iteration's result over the baseline (RMS),
     with its distribution-free 95% interval; the paper's two values and 1 (no improvement) as
-    lines. A median or an interval end beyond the axis (a result that did not run) is drawn at
-    the top edge."""
+    lines. A median beyond the axis (or a result that did not run) is a triangle at the top edge;
+    an interval end beyond it ends there."""
     rigs = list(dict.fromkeys(summary.rig))
     rungs = list(dict.fromkeys(summary.rung))
     schedulings = list(dict.fromkeys(summary.scheduling))
@@ -186,11 +198,14 @@ def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=No
                 m = np.array([g.loc[(r, scheduling), f"it{k}_ratio_median"] for r in rungs])
                 lo = np.array([g.loc[(r, scheduling), f"it{k}_ci_low"] for r in rungs])
                 hi = np.array([g.loc[(r, scheduling), f"it{k}_ci_high"] for r in rungs])
+                beyond = m >= top
                 m, lo, hi = (np.minimum(v, top) for v in (m, lo, hi))
-                ax.errorbar(x, m, yerr=[m - lo, hi - m], fmt=marks[k], color=colours[scheduling],
-                            markerfacecolor="white" if k == 2 else colours[scheduling],
-                            capsize=2, linewidth=1,
-                            label=f"{scheduling}-scheduled, iteration {k}")
+                face = "white" if k == 2 else colours[scheduling]
+                ax.errorbar(x[~beyond], m[~beyond], yerr=[(m - lo)[~beyond], (hi - m)[~beyond]],
+                            fmt=marks[k], color=colours[scheduling], markerfacecolor=face,
+                            capsize=2, linewidth=1, label=f"{scheduling}-scheduled, iteration {k}")
+                ax.plot(x[beyond], m[beyond], "^", color=colours[scheduling],
+                        markerfacecolor=face, ls="none")
         ax.axhline(1.0, color="black", linewidth=0.8)
         ax.axhline(paper_first, color="grey", linestyle="--", linewidth=0.8)
         ax.axhline(paper_second, color="grey", linestyle=":", linewidth=0.8)
