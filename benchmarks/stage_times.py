@@ -16,7 +16,7 @@ import numpy as np
 
 from ehlib.rig.simulator import Rig
 from ehlib.core import ident, lifted, repetitive
-from ehlib.experiments import baseline, iteration, procedure
+from ehlib.experiments import baseline, iteration
 from ehlib.rig import cam
 
 

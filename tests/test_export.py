@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 
-from ehlib.core import fixed_point as target, ident, repetitive
+from ehlib.core import ident, repetitive
 from ehlib.deploy import export, runtime
 from ehlib.files import controller_files, model_files
 from ehlib.cli import main

@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 
 from ehlib.experiments import designs  # noqa: E402
 from ehlib.report import ledger, known_answers, plots, summaries
-from ehlib.studies import jobs as studies, kinds
+from ehlib.studies import kinds
 from ehlib.core.ident import PeriodicARXModel  # noqa: E402
 from ehlib.files.csv_tables import DATA_DIR  # noqa: E402
 

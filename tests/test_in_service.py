@@ -11,7 +11,7 @@ import shutil
 import numpy as np
 import pytest
 
-from ehlib.cli import commands, main
+from ehlib.cli import main
 from ehlib.core import lifted, repetitive, robustness
 from ehlib.deploy import export, runtime
 from ehlib.files import controller_files, csv_tables, logs, model_files

@@ -190,7 +190,6 @@ def test_a_cell_of_the_order_map_reproduces_its_file():
     """Chapter 8 reads data/order_map.csv (`python -m ehlib study order-map`); one cell rerun
     here."""
     import pandas as pd
-    from ehlib.report import summaries
     from ehlib.studies import jobs, kinds
     from ehlib.files.csv_tables import DATA_DIR
     from tests.claims import compare_rows
@@ -213,7 +212,6 @@ def test_a_cell_of_the_order_map_reproduces_its_file():
 def test_the_map_summary_counts_what_it_says():
     import pandas as pd
     from ehlib.report import summaries
-    from ehlib.studies import jobs, kinds
 
     rows = []
     for seed, (nominal, second, acc) in enumerate([(50.0, 25.0, (True, False)),

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ehlib.studies import engine, jobs, kinds, runs
+from ehlib.studies import engine, kinds, runs
 from ehlib.experiments.designs import design
 from ehlib.cli import main
 from ehlib.studies.kinds import KINDS, command, format_values, read_bands, read_ints, resolve

@@ -178,7 +178,7 @@ def test_a_cell_of_the_seed_study_reproduces_its_file():
 
 def test_the_seed_study_covers_its_jobs():
     import pandas as pd
-    from ehlib.studies import jobs, kinds
+    from ehlib.studies import kinds
     from ehlib.files.csv_tables import DATA_DIR
 
     stored = pd.read_csv(DATA_DIR / "seed_study.csv")

@@ -264,7 +264,7 @@ def _design(args):
               f"{done.details['noise_fed_back']:.2f} times the sensor's noise into the output "
               f"(on the model)")
     watch = done.ctrl.nominal_rms
-    print(f"  watchdog: " + ("none" if watch is None else
+    print("  watchdog: " + ("none" if watch is None else
                              f"falls back to the nominal input when two periods in a row exceed "
                              f"{done.ctrl.watchdog_k:g} x {watch:.4g}{_unit(done.ctrl, 1)} RMS "
                              f"(the nominal input's error)"))

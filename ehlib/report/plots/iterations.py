@@ -201,7 +201,6 @@ def learning_curve(iterations, ax=None, window=5):
     if ax is None:
         _, ax = figure(height=3.8)
     markers, lines = ("o", "*", "s", "^"), (":", "--", "-.", "-")
-    results, colours = ("x", "+", "D", "v"), ("tab:red", "tab:blue", "tab:green", "tab:purple")
     for k, it in enumerate(iterations):
         if it.learning is None:
             continue
