@@ -68,7 +68,7 @@ from ehlib.core import (angle_domain, checks, evaluation, fixed_point, harmonics
                         validation)
 from ehlib.deploy import export, runtime  # noqa: E402
 from ehlib.files import (controller_files, csv_tables, family_files, logs,  # noqa: E402
-                         model_files, nominal_files)
+                         nominal_files)
 
 #: The modules used on your own machine, as their layers' __init__ files list them: the whole
 #: core, files and deploy layers, and the command line's functions.
@@ -108,7 +108,6 @@ CASES = {
     "ident.PeriodicARXModel": (lambda f: ident.PeriodicARXModel(A=np.ones((2, 1)),
                                                                 B=np.ones((2, 1)), delay=1,
                                                                 dt=-1.0), "dt"),
-    "model_files.load_model": (lambda f: model_files.load_model(f["missing"]), "path"),
     "ident.predict_free_run": (lambda f: ident.predict_free_run(MODEL.A, MODEL.B, 1, Z, Z[:3]),
                                "noise"),
     "ident.fit_periodic_arx": (lambda f: ident.fit_periodic_arx(Z, Z, 2.5, 1, 1, 1), "period"),
@@ -132,6 +131,7 @@ CASES = {
     "repetitive.tracking_metrics": (lambda f: rc.tracking_metrics(Z), "error"),
     "repetitive.cycle_multiplier": (lambda f: rc.cycle_multiplier(LTI.B, 0), "N"),
     "lifted.monodromy": (lambda f: lifted.monodromy(MODEL), "controller"),
+    "lifted.plant_radius": (lambda f: lifted.plant_radius(LTI), "plant"),
     "lifted.lifted_stability": (lambda f: lifted.lifted_stability(CTRL, n_dominant=0),
                                 "n_dominant"),
     "lifted.require_stable": (lambda f: lifted.require_stable(MODEL), "controller"),

@@ -333,3 +333,26 @@ def test_a_hand_edited_ledger_is_refused(tmp_path):
         ledger.read(path)
     with pytest.raises(ValueError, match="^folder:"):
         ledger.from_files(tmp_path)
+
+
+def test_a_check_on_validation_models_unstable_on_their_own_is_not_applicable():
+    stages = lambda s, r: _rows(s, nominal=dict(spectral_radius=np.nan,  # noqa: E731
+                                               validation_spectral_radius=np.nan,
+                                               certificate_radius=np.nan,
+                                               validation_plant_radius=np.nan),
+                                **{f"iteration {k}": dict(spectral_radius=0.9,
+                                                          validation_spectral_radius=r * 1.1,
+                                                          certificate_radius=np.nan,
+                                                          validation_plant_radius=r)
+                                   for k in (1, 2)})
+    unstable = pd.DataFrame(sum((stages(s, 1183.0) for s in range(10)), [])).assign(design="d")
+    q = ledger.per_seed("stable-on-validation-model", unstable)
+    r = ledger.row("stable-on-validation-model", "d", "as-built", q, "test", unstable)
+    assert r["direction"] == "not applicable"
+    stable = pd.DataFrame(sum((stages(s, 0.1) for s in range(10)), [])).assign(design="d")
+    r = ledger.row("stable-on-validation-model", "d", "as-built",
+                   ledger.per_seed("stable-on-validation-model", stable), "test", stable)
+    assert r["direction"] == "holds"
+    with pytest.raises(ValueError, match="^rows: the premise needs"):
+        ledger.premise_share("stable-on-validation-model", unstable.drop(
+            columns="validation_plant_radius"))

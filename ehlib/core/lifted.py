@@ -139,6 +139,44 @@ def monodromy(controller, plant=None):
     return X
 
 
+def plant_radius(plant):
+    r"""The spectral radius of a periodic ARX model's own monodromy over one period, input held at
+    zero: the product over the points of the companion matrices of :math:`A_j(q^{-1})`
+    (eq. 8 with :math:`\Delta in = 0`). Below 1 the model is stable on its own; a model that is
+    not cannot stand in for a stable plant in a check of a controller on it.
+
+    Parameters
+    ----------
+    plant : PeriodicARXModel
+        The model.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.core import ident, lifted
+    >>> stable = ident.PeriodicARXModel.from_lti(
+    ...     ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1), 4)
+    >>> round(lifted.plant_radius(stable), 6)          # 0.5 ** 4
+    0.0625
+    """
+    if not isinstance(plant, PeriodicARXModel):
+        raise ValueError(f"plant: expected a PeriodicARXModel, got {type(plant).__name__}")
+    na = plant.A.shape[1] - 1
+    if na == 0:
+        return 0.0
+    phi = np.eye(na)
+    step = np.zeros((na, na))
+    step[1:, :-1] = np.eye(na - 1)
+    for j in range(plant.period):
+        step[0, :] = -plant.A[j, 1:]
+        phi = step @ phi
+    return float(np.max(np.abs(np.linalg.eigvals(phi))))
+
+
 def lifted_stability(controller, plant=None, n_dominant=6):
     """Spectral radius rho(A_CL) of eq. (16) and the dominant eigenvalues of the lifted loop.
 

@@ -83,7 +83,9 @@ CRITERIA_COLUMNS = ("claim", "revision", "date", "statement", "source", "quantit
                     "threshold", "margin", "equivalence", "paper", "premise", "testable",
                     "counts", "reason")
 #: The premises a criterion may name: premise -> what it is, said of a seed.
-PREMISES = {"first-accepted": "the first iteration's result was accepted"}
+PREMISES = {"first-accepted": "the first iteration's result was accepted",
+            "validation-stable": "the models identified from the independent runs are stable on "
+                                 "their own (open-loop radius below 1) in both iterations"}
 #: The file the criteria are kept in.
 CRITERIA_FILE = csv_tables.DATA_DIR / "criteria.csv"
 
@@ -436,6 +438,13 @@ def premise_share(claim, rows):
         return None
     if c.premise == "first-accepted":
         return float(_accepted(rows, _IT1).mean())
+    if c.premise == "validation-stable":
+        r = rows[rows.stage != "nominal"]
+        if "validation_plant_radius" not in r:
+            raise ValueError("rows: the premise needs the column validation_plant_radius "
+                             "(ehlib.studies.jobs.study_rows)")
+        ok = r.validation_plant_radius.astype(float).groupby(r.seed).agg(lambda v: (v < 1).all())
+        return float(ok.mean())
     raise ValueError(f"claim: unknown premise {c.premise!r}")   # pragma: no cover - checked
 
 
@@ -598,6 +607,11 @@ def seeds_to_decide(q, claim, level=LEVEL, largest=5120):
     return None
 
 
+#: (claim, design) whose per-seed quantity is not the one the paper's value is of: the learning
+#: design's stability row measures its online loop, not the loop of eq. (16).
+OTHER_QUANTITY = {("lifted-stable", "learning")}
+
+
 def row(claim, design, rig, q, evidence, rows=None):
     """One ledger row (a dict of :data:`COLUMNS`) from the per-seed quantity ``q`` (``rows``:
     the design's study rows, for the claims that count accepted results or have a premise)."""
@@ -613,13 +627,14 @@ def row(claim, design, rig, q, evidence, rows=None):
     if d == "undecided":
         n = seeds_to_decide(q.to_numpy(), c)
         decide = float("inf") if n is None else float(n)
+    paper = c.paper if (c.id, design) not in OTHER_QUANTITY else float("nan")
     return {"claim": c.id, "design": design, "rig": rig, "criterion": c.criterion,
             "seeds": int(q.size), "holds": holds, "median": float(np.median(q)),
             "ci_low": low, "ci_high": high, "coverage": coverage,
             "boot_low": boot_low, "boot_high": boot_high,
             "seed_min": float(q.min()), "seed_max": float(q.max()),
-            "direction": d, "size": size(q.to_numpy(), c.paper, d), "seeds_to_decide": decide,
-            "paper": c.paper, "revision": c.revision, "evidence": evidence}
+            "direction": d, "size": size(q.to_numpy(), paper, d), "seeds_to_decide": decide,
+            "paper": paper, "revision": c.revision, "evidence": evidence}
 
 
 # --------------------------------------------------------------------------------------------
@@ -719,21 +734,30 @@ def rigs_where(table, claim, design, rigs, ok=("holds", "holds in part")):
     return count_words(len(good), len(rigs), "rigs") + (f" ({', '.join(named)})" if listed else "")
 
 
+#: The unit of a claim's quantity where a bare number would not say what it counts.
+UNITS = {"largest-difference-near-nose": " points from the nose",
+         "best-scaling-is-half": " percentage points from 50%"}
+
+
 def size_said(r, mark="*"):
     """A ledger row's size verdict as the prose says it, with the paper's value and the range of
     ours: "size: *above the paper's value*, the paper 0.44 against ours 0.61 to 1.05 over 20
-    seeds"; "" where the size is not comparable."""
+    seeds"; "" where the size is not comparable. The paper's value has two decimals (none for a
+    quantity of whole numbers); ours as many as tell the ends of the range apart."""
     if r["size"] == "not comparable":
         return ""
-    digits = 0 if abs(r.paper) >= 10 or r.paper == 0 and r.seed_max >= 10 else 2
-    ends = [v for v in (r.seed_min, r.seed_max, r.paper) if math.isfinite(v)]
-    if all(float(v).is_integer() for v in ends):
-        digits = 0                             # points, counts: whole numbers
-    while digits < 6 and len({round(v, digits) for v in ends}) < len(set(ends)):
-        digits += 1                            # the digits that tell the numbers apart
-    f = lambda v: f"{v:.{digits}f}" if math.isfinite(v) else ("no result" if v > 0 else "-inf")  # noqa: E731
-    return (f"size: {mark}{r['size']}{mark}, the paper {f(r.paper)} against ours "
-            f"{f(r.seed_min)} to {f(r.seed_max)} over {int(r.seeds)} seeds")
+    ends = [v for v in (r.seed_min, r.seed_max) if math.isfinite(v)]
+    whole = all(float(v).is_integer() for v in ends + [r.paper])
+    digits = 0 if whole else 2
+    paper = f"{r.paper:.{digits}f}"
+    while digits < 4 and len(ends) == 2 and ends[0] != ends[1] \
+            and round(ends[0], digits) == round(ends[1], digits):
+        digits += 1                            # the digits that tell the range's ends apart
+    f = lambda v: f"{v:.{digits}f}" if math.isfinite(v) else "no result"  # noqa: E731
+    unit = UNITS.get(r.claim, "")
+    ours = (f"ours {f(r.seed_min)} on every seed" if r.seed_min == r.seed_max
+            else f"ours {f(r.seed_min)} to {f(r.seed_max)}{unit} over {int(r.seeds)} seeds")
+    return f"size: {mark}{r['size']}{mark}, the paper {paper}{unit} against {ours}"
 
 
 #: The clauses a sentence says of a claim, by its direction: claim -> (if it holds, if it does

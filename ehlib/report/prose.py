@@ -114,6 +114,29 @@ def compare(a, b, lower="lower", higher="higher", same="the same as", within=0.0
     return same
 
 
+def stability_said(radius, on, margin=0.02):
+    """A loop's lifted spectral radius ``radius`` on ``on`` (a model) as the prose says it, by
+    the rule :func:`ehlib.core.stability.verdict` applies (stable below 1 - ``margin``, unstable
+    above 1 + ``margin``, else too close to 1 to tell), with the radius.
+
+    >>> from ehlib.report.prose import stability_said
+    >>> stability_said(0.989, "its own model"), stability_said(1183.2, "the validation model")
+    ('too close to 1 to tell on its own model (radius 0.989)', 'unstable on the validation model (radius 1183)')
+    """
+    r = float(radius)
+    if math.isnan(r) or r < 0:
+        raise ValueError(f"radius: expected a number >= 0, got {radius!r}")
+    digits = 3
+    while digits < 6 and r != 1 and round(r, digits) == 1:
+        digits += 1                            # the digits that tell it from 1
+    shown = f"{r:.{digits}f}" if r < 10 else f"{r:.4g}"
+    if r < 1 - margin:
+        return f"stable on {on} (radius {shown})"
+    if r > 1 + margin:
+        return f"unstable on {on} (radius {shown})"
+    return f"too close to 1 to tell on {on} (radius {shown})"
+
+
 def verdict_words(verdict):
     """A ledger direction verdict (:mod:`ehlib.report.ledger`) as the prose says it.
 

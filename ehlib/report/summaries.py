@@ -19,7 +19,7 @@ from ..files import csv_tables
 from ..studies.kinds import ITERATIONS
 from . import ledger, paper
 from .ledger import median_interval
-from .prose import count
+from .prose import count, stability_said
 from .tables import DASH, stage_label
 
 
@@ -331,10 +331,8 @@ def baseline_against_paper(study):
 
 #: The diagnosis ladder's rungs as the prose names them, from the rig's exact linearisation down
 #: to the paper's design as written.
-RUNG_WORDS = {"exact": "with the rig's exact linearisation",
-              "noise-free-400": "identified without the rig's noise from 400 revolutions",
-              "noise-free-100": "identified without noise from the paper's 100 revolutions",
-              "as-written": "as written, from 100 revolutions with the rig's noise"}
+RUNG_WORDS = {"exact": "the exact model", "noise-free-400": "noise-free from 400 revolutions",
+              "noise-free-100": "noise-free from 100", "as-written": "as written"}
 
 
 def _improves(row, k):
@@ -348,43 +346,44 @@ def _ratio_words(v):
 
 
 def ladder_said(summary):
-    """What the diagnosis ladder (:func:`diagnosis_summary`) says, in words from its numbers. For
-    each rig: the median first-iteration ratio (result over the baseline, RMS) on each rung
-    under both scheduling conventions, and where the improvement is lost: at the first rung,
-    going down from the rig's exact linearisation, whose interval reaches 1 under both
-    conventions; where not even the exact model improves it, the lifted spectral radius of the
-    loop designed on it, on that model (how slowly eq. (15) learns there)."""
+    """What the diagnosis ladder (:func:`diagnosis_summary`) says, in words from its numbers: the
+    median first-iteration ratio (result over the baseline's RMS error) on each rung under both
+    scheduling conventions, for each rig, and where the improvement is lost: at the first rung,
+    going down from the rig's exact linearisation, on which neither convention's interval lies
+    below 1; where not even the exact model improves it, what the loop designed on the exact
+    model does on it, by the stability rule (:func:`ehlib.report.prose.stability_said`)."""
     rungs = [r for r in RUNG_WORDS if r in set(summary.rung)]
     if rungs != list(RUNG_WORDS):
         raise ValueError(f"summary: expected the rungs {', '.join(RUNG_WORDS)}, got "
                          f"{sorted(set(summary.rung))}")
     schedulings = list(dict.fromkeys(summary.scheduling))
     paper_first = ledger.CLAIMS["iteration-1-improves"].paper
-    sentences = []
+    parts = []
     for rig in dict.fromkeys(summary.rig):
         g = summary[summary.rig == rig].set_index(["rung", "scheduling"])
         steps = "; ".join(
-            f"{RUNG_WORDS[r]}, " + " and ".join(
+            f"{RUNG_WORDS[r]} " + " and ".join(
                 _ratio_words(g.loc[(r, sch), "it1_ratio_median"]) for sch in schedulings)
             for r in rungs)
         good = [any(_improves(g.loc[(r, sch)], 1) for sch in schedulings) for r in rungs]
         if all(good):
             where = "every rung improves it"
         elif not good[0]:
-            radius = min(g.loc[("exact", sch), "radius_median"] for sch in schedulings)
-            where = ("not even the exact model improves it, so the gain is lost in the method "
-                     "itself on this rig, before any identification: "
-                     + (f"the loop of eq. (15) designed on the exact model has a lifted "
-                        f"spectral radius of {radius:.5f} on it (a revolution removes "
-                        f"{100 * (1 - radius):.3f}% of its slowest error)" if radius < 1 else
-                        f"the loop of eq. (15) designed on the exact model is unstable on it "
-                        f"(lifted spectral radius {radius:.4g})"))
+            loops = "; ".join(
+                f"{sch}-scheduled " + stability_said(r, "it")
+                + (f", a revolution removing {100 * (1 - r):.2g}% of its slowest error"
+                   if r < 1 else "")
+                for sch in schedulings for r in [g.loc[("exact", sch), "radius_median"]])
+            where = (f"not even the exact model improves it, so the gain is lost in the method "
+                     f"itself, before any identification (the loop of eq. 15 designed on the "
+                     f"exact model, median over the seeds: {loops})")
         else:
-            where = f"the improvement is lost {RUNG_WORDS[rungs[good.index(False)]]}"
-        sentences.append(f"on the {rig} rig, {steps}: {where}")
-    return (f"The first iteration's result over the baseline's RMS error (median over the seeds, "
-            f"{' and '.join(s + '-scheduled' for s in schedulings)}; the paper: "
-            f"{paper_first:.2f}), " + ". And ".join(sentences) + ".")
+            where = f"the improvement is lost at {RUNG_WORDS[rungs[good.index(False)]]}"
+        parts.append(f"{rig}: {steps}; {where}")
+    return (f"The first iteration's result over the baseline's RMS error, the median over the "
+            f"seeds, {' and '.join(s + '-scheduled' for s in schedulings)} (the paper: "
+            f"{paper_first:.2f}; no result: on most seeds the design gave no result on the rig, "
+            f"unstable on its own model or run out of the rig's range). " + ". ".join(p[0].upper() + p[1:] for p in parts) + ".")
 
 
 def answer_parts(claims, ladder, baseline):

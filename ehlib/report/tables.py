@@ -205,6 +205,13 @@ def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels
     return drop_constant(out) if len(out) > 1 else (out, {})
 
 
+def constants_sentence(constant):
+    """:func:`constants_said` as a sentence for after a table, "What every row shares: ..."; ""
+    when the rows share nothing (the prose then says nothing)."""
+    said = constants_said(constant)
+    return "" if said == "none" else f"What every row shares: {said}."
+
+
 def constants_said(constant):
     """What :func:`drop_constant` took out of a table, as the prose says it once:
     ``"feedforward converged: yes; validation models diverged: 1"`` ("none" if nothing)."""

@@ -26,7 +26,8 @@ import numpy as np
 from scipy.linalg import matrix_balance
 
 from . import hydraulics
-from .inner_controllers import HINF_WEIGHTS, design_key, stored_controller
+# HINF_WEIGHTS is read here by chapter 2.
+from .inner_controllers import HINF_WEIGHTS, design_key, stored_controller  # noqa: F401
 from .params import load_rig_parameters
 
 def linearize(params=None, state=None, v3m=0.0, p_s=None):

@@ -135,15 +135,19 @@ def scaling_columns(rep):
 def study_rows(rep):
     """A reproduction as the studies store it: the rows of its Table 1
     (:meth:`~ehlib.experiments.procedure.Reproduction.table1`) with :func:`prediction_columns`
-    and :func:`scaling_columns` beside, and ``certificate_radius``: a learning iteration's
+    and :func:`scaling_columns` beside, ``certificate_radius``: a learning iteration's
     convergence certificate on the validation model (:func:`ehlib.core.learning.certificate`;
-    NaN for the other stages and designs)."""
+    NaN for the other stages and designs), and ``validation_plant_radius``: the validation
+    model's own open-loop radius (:func:`ehlib.core.lifted.plant_radius`; above 1 it is no
+    stand-in for the stable rig)."""
     table = rep.table1()
     extra = pd.concat([pd.DataFrame(prediction_columns(rep)),
                        pd.DataFrame(scaling_columns(rep))], axis=1)
     extra["certificate_radius"] = [float("nan")] + [
         float("nan") if it.certificate is None else float(it.certificate.radius)
         for it in rep.iterations]
+    extra["validation_plant_radius"] = [float("nan")] + [
+        lifted.plant_radius(it.validation_identification.periodic) for it in rep.iterations]
     return pd.concat([table.reset_index(drop=True), extra], axis=1)
 
 
