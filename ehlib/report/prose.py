@@ -191,9 +191,9 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*", size=
 
     ``holds`` is the clause when the claim holds (also said, with the count of ``k`` of ``n``
     seeds, when it holds in part), ``fails`` when it does not hold or has no material effect,
-    and ``undecided`` when the interval over seeds reaches across the threshold (and when the
-    claim is not testable here or not applicable, whose brackets say so). The prose then never
-    asserts what its verdict in brackets denies; after a clause that denies the claim, the
+    and ``undecided`` when the interval over seeds reaches across the threshold. A claim that is
+    not testable here or not applicable is said to be not judged, its brackets saying why. The
+    prose then never asserts what its verdict in brackets denies; after a clause that denies the claim, the
     bracket says that it is the claim that does not hold ("(the claim *does not hold*)").
     ``mark`` wraps the verdict (Markdown's italics by default; "" for glued text, which is shown
     as it is); ``size``, the size verdict's clause (:func:`ehlib.report.ledger.size_said`), goes
@@ -211,6 +211,9 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*", size=
     >>> claim_said("no material effect", "it tracks better", "it does not track better",
     ...            "it tracks no measurably better", size="size: *matches the paper*")
     'it does not track better (*no material effect*; size: *matches the paper*)'
+    >>> claim_said("not applicable", "it tracks better", "it does not track better",
+    ...            "it tracks no measurably better")
+    'whether it tracks better is not judged (the claim is *not applicable*: its premise fails on most seeds)'
     """
     verdict_words(verdict)                     # a known verdict, or an error naming it
     for name, text in (("holds", holds), ("fails", fails), ("undecided", undecided)):
@@ -229,5 +232,5 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*", size=
         return f"{fails} ({mark}no material effect{mark}{extra})"
     if verdict in ("not applicable", "not testable here"):
         why = verdict_words(verdict).split(" (", 1)[1].rstrip(")")
-        return f"{undecided} (the claim is {mark}{verdict}{mark}: {why})"
+        return f"whether {holds} is not judged (the claim is {mark}{verdict}{mark}: {why})"
     return f"{undecided} ({mark}undecided{mark}{extra})"

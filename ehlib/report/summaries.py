@@ -370,7 +370,7 @@ def ladder_said(summary):
             where = "every rung improves it"
         elif not good[0]:
             loops = "; ".join(
-                f"{sch}-scheduled " + stability_said(r, "it")
+                f"{sch}-scheduled, " + stability_said(r, "that model")
                 + (f", a revolution removing {100 * (1 - r):.2g}% of its slowest error"
                    if r < 1 else "")
                 for sch in schedulings for r in [g.loc[("exact", sch), "radius_median"]])
@@ -379,11 +379,12 @@ def ladder_said(summary):
                      f"exact model, median over the seeds: {loops})")
         else:
             where = f"the improvement is lost at {RUNG_WORDS[rungs[good.index(False)]]}"
-        parts.append(f"{rig}: {steps}; {where}")
+        parts.append(f"{rig}: {steps}. {where[0].upper()}{where[1:]}")
     return (f"The first iteration's result over the baseline's RMS error, the median over the "
             f"seeds, {' and '.join(s + '-scheduled' for s in schedulings)} (the paper: "
             f"{paper_first:.2f}; no result: on most seeds the design gave no result on the rig, "
-            f"unstable on its own model or run out of the rig's range). " + ". ".join(p[0].upper() + p[1:] for p in parts) + ".")
+            f"unstable on its own model or run out of the rig's range). "
+            + ". ".join(p[0].upper() + p[1:] for p in parts) + ".")
 
 
 def answer_parts(claims, ladder, baseline):
