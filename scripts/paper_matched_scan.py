@@ -21,13 +21,20 @@ from ehlib.rig.params import load_rig_parameters
 
 SEEDS = (0, 1, 2)
 #: The grids scanned, one after the other: the valve and the mass, then the seal friction with
-#: them, then the inner loop's bandwidth about the best (L/min, kg, N, Hz).
+#: them, then the inner loop's bandwidth about the best (L/min, kg, N, Hz), all with the
+#: catalogue's critically lapped valve; then, after the variant was chosen from those, the
+#: spool's overlap (fraction of rated travel) about it, the candidate for a more peaked error.
 GRIDS = ({"valve_rated_flow": (10, 11, 12, 13), "moving_mass": (42, 50, 60),
-          "coulomb_friction": (100,), "inner_loop_bandwidth": (20,)},
+          "coulomb_friction": (100,), "inner_loop_bandwidth": (20,), "valve_overlap": (0.0,)},
          {"valve_rated_flow": (11, 12), "moving_mass": (46, 50, 54),
-          "coulomb_friction": (100, 300, 600, 1000), "inner_loop_bandwidth": (20,)},
+          "coulomb_friction": (100, 300, 600, 1000), "inner_loop_bandwidth": (20,),
+          "valve_overlap": (0.0,)},
          {"valve_rated_flow": (11.5, 12, 12.5, 13), "moving_mass": (44, 46, 48),
-          "coulomb_friction": (600,), "inner_loop_bandwidth": (15, 20, 25)})
+          "coulomb_friction": (600,), "inner_loop_bandwidth": (15, 20, 25),
+          "valve_overlap": (0.0,)},
+         {"valve_rated_flow": (12, 13, 14), "moving_mass": (48,), "coulomb_friction": (600,),
+          "inner_loop_bandwidth": (20,),
+          "valve_overlap": (0.0025, 0.005, 0.0075, 0.01, 0.015, 0.02, 0.03)})
 
 
 def point(values):
@@ -37,6 +44,8 @@ def point(values):
         tables = [run_baseline(seed=s, params=load_rig_parameters(**over)).table() for s in SEEDS]
     except RIG_FAULTS as exc:                    # the time-invariant design ran the rig off
         return dict(row, failure=str(exc)[:80])
+    except ValueError as exc:                    # its identification found no response (an
+        return dict(row, failure=str(exc)[:80])  # excitation inside the overlap's deadband)
     for name in ("max_error_um", "rms_error_um"):
         median = np.median([t[name].to_numpy() for t in tables], axis=0)
         row.update({f"{name[:3]}_{a:g}_um": v for a, v in zip(cam.AMPLITUDES_MM, median)})

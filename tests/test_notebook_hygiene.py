@@ -268,3 +268,18 @@ def test_consecutive_stream_outputs_are_joined_into_one():
     joined = strip.join_streams(outs)
     assert [o.get("name") for o in joined] == ["stdout", "stderr", None, "stdout"]
     assert joined[0]["text"] == "a = 1\nb = 2\n"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_a_named_figure_is_its_cell_only_output(path):
+    """A cell whose figure has a name (``mystnb.figure.name``) shows only that figure: every
+    further result (an expression's value, such as the axes a plot returns) would carry the same
+    name, which the strict book build refuses as a duplicate target."""
+    found = []
+    for k, cell in enumerate(_load(path)["cells"]):
+        name = cell.get("metadata", {}).get("mystnb", {}).get("figure", {}).get("name")
+        shown = [o for o in cell.get("outputs", [])
+                 if o.get("output_type") in ("display_data", "execute_result")]
+        if name and len(shown) != 1:
+            found.append(f"cell {k} ({name}): {len(shown)} results; end its last line with ';'")
+    assert not found, f"{path.name}: " + "; ".join(found)

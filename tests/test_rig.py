@@ -24,9 +24,10 @@ def moving_state(params):
     return s
 
 
-@pytest.mark.parametrize("where", ["rest", "moving"])
-def test_jacobian_matches_finite_differences(where):
-    params = load_rig_parameters()
+@pytest.mark.parametrize("where, overlap", [("rest", 0.0), ("moving", 0.0), ("rest", 0.02),
+                                            ("moving", 0.02)])
+def test_jacobian_matches_finite_differences(where, overlap):
+    params = load_rig_parameters(valve_overlap=overlap)
     p = hydraulics.pack(params)
     ps = params["supply_pressure"]
     s = hydraulics.rest_state(ps, p) if where == "rest" else moving_state(params)
@@ -49,6 +50,27 @@ def test_jacobian_matches_finite_differences(where):
     np.testing.assert_allclose(b_in, fd_in, rtol=1e-5, atol=1e-9)
     fd_ps = (f(s, supply=ps + 10.0) - f(s, supply=ps - 10.0)) / 20.0
     np.testing.assert_allclose(b_ps, fd_ps, rtol=1e-4, atol=1e-12)
+
+
+def test_overlap_is_a_deadband_and_refuses_an_underlap():
+    """A lap o: no flow through a land until the spool has travelled o past null (eq. of the
+    hydraulics docstring, a(z - o)); o = 0 is the critically lapped valve; o < 0 is refused."""
+    p0 = hydraulics.pack(load_rig_parameters())
+    p1 = hydraulics.pack(load_rig_parameters(valve_overlap=0.05))
+    assert p0[hydraulics.P_LAP] == 0.0 and p1[hydraulics.P_LAP] == 0.05
+    width = p0[hydraulics.P_U0]
+    assert hydraulics.land_opening(0.03 - 0.05, width) < 0.01 * hydraulics.land_opening(0.03, width)
+    with pytest.raises(ValueError, match="valve_overlap"):
+        hydraulics.pack(load_rig_parameters(valve_overlap=-0.01))
+
+
+def test_overlap_leaves_the_inner_loop_design_alone():
+    """The inner loop is designed on the critically lapped valve: an overlapped rig runs the
+    stored controller of the same rig without overlap."""
+    base = inner_loop.stored_hinf_controller(load_rig_parameters())
+    lapped = inner_loop.stored_hinf_controller(load_rig_parameters(valve_overlap=0.02))
+    assert base is not None and lapped is not None
+    np.testing.assert_array_equal(base[0].A, lapped[0].A)
 
 
 @pytest.mark.parametrize("amplitude, friction, tol", [

@@ -31,7 +31,9 @@ supply pressure ``p_s``. Equations (Merritt, Hydraulic Control Systems, ch. 2, 5
 
 with ``a(z) = (z + sqrt(z^2 + u0^2)) / 2`` the open area of a metering land (a critically lapped
 land, ``a -> max(z, 0)`` for ``|z| >> u0``, rounded over the null leakage width ``u0``: at null each
-land gives half the flow gain, so the valve's gain at null equals its gain off null) and
+land gives half the flow gain, so the valve's gain at null equals its gain off null), a land
+overlapped by ``o`` (``valve_overlap``, 0 for the critically lapped valve) opening as
+``a(z - o)``: a deadband of ``2 o`` about null, and
 ``r(dp) = dp (dp^2 + delta^2)^(-1/4)`` the square-root law smoothed below ``delta``
 (``r -> sign(dp) sqrt(|dp|)`` for ``|dp| >> delta``).
 """
@@ -48,8 +50,8 @@ STATE_NAMES = ("i_n", "theta", "dtheta", "x_s", "p_A", "p_B", "v", "x")
 
 # Layout of the packed parameter vector (index constants are read by compiled code).
 (P_TAU_C, P_WP, P_ZP, P_WS, P_XS_MAX, P_KV, P_U0, P_DELTA, P_PT, P_A, P_V0, P_BETA, P_CI, P_M,
- P_B, P_FC, P_VC, P_KX, P_KAMP, P_KP, P_USAT, P_CAV) = range(22)
-N_PARAMS = 22
+ P_B, P_FC, P_VC, P_KX, P_KAMP, P_KP, P_USAT, P_CAV, P_LAP) = range(23)
+N_PARAMS = 23
 
 
 def pack(params):
@@ -78,6 +80,10 @@ def pack(params):
     p[P_KP] = params["proportional_gain"]
     p[P_USAT] = params["amplifier_saturation"]
     p[P_CAV] = params["cavitation_pressure"]
+    p[P_LAP] = params["valve_overlap"]
+    if not p[P_LAP] >= 0.0:
+        raise ValueError(f"valve_overlap: expected a lap >= 0 (fraction of rated travel; an "
+                         f"underlap is valve_underlap), got {params['valve_overlap']!r}")
     return p
 
 
@@ -126,12 +132,13 @@ def derivatives(s, v3m, p_s, p, ds):
     ds[3] = dxs
     xs = s[3]
     u0 = p[P_U0]
+    lap = p[P_LAP]
     delta = p[P_DELTA]
     p_a = s[4]
     p_b = s[5]
     pt = p[P_PT]
-    open_pos = land_opening(xs, u0)
-    open_neg = land_opening(-xs, u0)
+    open_pos = land_opening(xs - lap, u0)
+    open_neg = land_opening(-xs - lap, u0)
     q_a = p[P_KV] * (open_pos * smooth_sqrt(p_s - p_a, delta) - open_neg * smooth_sqrt(p_a - pt, delta))
     q_b = p[P_KV] * (open_neg * smooth_sqrt(p_s - p_b, delta) - open_pos * smooth_sqrt(p_b - pt, delta))
     area = p[P_A]
@@ -176,10 +183,11 @@ def jacobian(s, v3m, p_s, p):
     if not ((xs >= p[P_XS_MAX] and dxs > 0.0) or (xs <= -p[P_XS_MAX] and dxs < 0.0)):
         jac[3, 1] = p[P_WS]
     u0, delta, pt, kv, area = p[P_U0], p[P_DELTA], p[P_PT], p[P_KV], p[P_A]
-    open_pos = land_opening(xs, u0)
-    open_neg = land_opening(-xs, u0)
-    d_pos = land_opening_slope(xs, u0)      # d open_pos / d xs
-    d_neg = -land_opening_slope(-xs, u0)    # d open_neg / d xs
+    lap = p[P_LAP]
+    open_pos = land_opening(xs - lap, u0)
+    open_neg = land_opening(-xs - lap, u0)
+    d_pos = land_opening_slope(xs - lap, u0)      # d open_pos / d xs
+    d_neg = -land_opening_slope(-xs - lap, u0)    # d open_neg / d xs
     r_sa, r_at = smooth_sqrt(p_s - p_a, delta), smooth_sqrt(p_a - pt, delta)
     r_sb, r_bt = smooth_sqrt(p_s - p_b, delta), smooth_sqrt(p_b - pt, delta)
     g_sa, g_at = smooth_sqrt_slope(p_s - p_a, delta), smooth_sqrt_slope(p_a - pt, delta)

@@ -26,11 +26,12 @@ HINF_WEIGHTS = {"wb": 2 * np.pi * 20.0, "M1": 1.5, "A1": 1e-4,
                 "wt": 2 * np.pi * 120.0, "M3": 1.5, "eps": 0.1}
 
 
-#: Parameters the design model does not depend on (noise, pump, integration, input check): left out
-#: of the design's cache key, so that a quiet or differently integrated rig reuses the design.
+#: Parameters the design model does not depend on (noise, pump, integration, input check, the
+#: valve's overlap, which the design model sets to 0): left out of the design's cache key, so that
+#: a quiet or differently integrated rig reuses the design.
 NOT_IN_DESIGN = frozenset({"encoder_resolution", "encoder_noise", "pressure_drift_rms",
                            "pressure_drift_time", "pressure_ripple", "pressure_ripple_frequency",
-                           "substeps", "input_limit"})
+                           "substeps", "input_limit", "valve_overlap"})
 
 
 #: The as-built inner controllers, one per rig variant (``scripts/store_inner_controllers.py``).

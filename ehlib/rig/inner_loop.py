@@ -63,9 +63,11 @@ def _design(param_items, weight_items):
     params = dict(param_items)
     w = dict(weight_items)
     # Design model: the linearisation at rest without the Coulomb term (friction is a disturbance
-    # to the loop; its smoothed slope at v = 0 would hide the hydraulic resonance), reduced to its
-    # 7 controllable and observable states (at x = 0 the common-mode chamber pressure cancels).
-    plant = control.balred(linearize(dict(params, coulomb_friction=0.0)), 7)
+    # to the loop; its smoothed slope at v = 0 would hide the hydraulic resonance) and of the
+    # catalogue's critically lapped valve (an overlap's deadband has no slope at null to design
+    # on), reduced to its 7 controllable and observable states (at x = 0 the common-mode chamber
+    # pressure cancels).
+    plant = control.balred(linearize(dict(params, coulomb_friction=0.0, valve_overlap=0.0)), 7)
     scale = params["sensor_gain"]              # normalise: v3m in V -> x in V, unit DC gain
     plant_n = control.ss(plant.A, plant.B, plant.C * scale, plant.D * scale)
     w1, w2, w3 = _weights(w)
