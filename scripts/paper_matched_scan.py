@@ -2,7 +2,7 @@
 baseline of Section 3 on the three cams for each point of a grid of physical parameters, the
 median over seeds 0-2, beside the paper's six numbers (max 180/290/410 µm, RMS 44/69/95 µm at
 9.6/10.5/11.4 mm), with the squared log ratios summed (``cost``). Targets are the baseline only,
-never a method's result. Writes data/paper_matched_scan.csv (a few minutes on two cores):
+never a method's result. Writes data/paper_matched_scan.csv (about ten minutes, one core):
 
     .venv/bin/python scripts/paper_matched_scan.py
 """
