@@ -73,8 +73,8 @@ def section():
 **How each claim is judged.** Every claim of the paper is tested over {seeds} seeds of the
 simulated rig by a criterion on a per-seed quantity, kept with every revision and its reason in
 `data/criteria.csv`. The criteria were first written with the ledger, after the seed and variant
-studies had been run and committed; they were revised once, in review, while the studies were run
-again for the renamed designs.
+studies had been run and committed; in review they were {tables.revisions_said()}, while the
+studies were run again for the renamed designs.
 Each row of `data/claims.csv` (`ehlib.report.ledger`, `scripts/claims.py`, the book's *Claims
 ledger*) has two verdicts. The *direction*, decided by the distribution-free 95% interval of the
 median over the seeds: *holds* (the interval on the claim's side, the claim counting on at least

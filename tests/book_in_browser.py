@@ -603,6 +603,9 @@ async () => {
                   caption: flat(img.closest('figure') &&
                                 img.closest('figure').querySelector('figcaption')).slice(0, 60)}));
 
+  // cells are read as their text, not as laid out: a table folded away (a hidden output a
+  // reader opens, in a closed <details>) has no innerText, which would make every cell empty
+  const cellText = e => e ? e.textContent.replace(/\s+/g, ' ').replace(/\s*#$/, '').trim() : '';
   const constantColumns = [];
   for (const table of root.querySelectorAll('table:not(.indextable)')) {
     const rows = Array.from(table.tBodies).flatMap(b => Array.from(b.rows));
@@ -613,13 +616,13 @@ async () => {
       for (const cell of row.cells) {
         while (grid[i][j] !== undefined) j++;
         for (let di = 0; di < cell.rowSpan && i + di < rows.length; di++)
-          for (let dj = 0; dj < cell.colSpan; dj++) grid[i + di][j + dj] = flat(cell);
+          for (let dj = 0; dj < cell.colSpan; dj++) grid[i + di][j + dj] = cellText(cell);
         j += cell.colSpan;
       }
     });
     const header = j => (table.tHead ? Array.from(table.tHead.rows) : []).map(r => {
       let k = 0;
-      for (const c of r.cells) { if (j < k + c.colSpan) return flat(c); k += c.colSpan; }
+      for (const c of r.cells) { if (j < k + c.colSpan) return cellText(c); k += c.colSpan; }
       return '';
     }).reverse().find(Boolean) || `column ${j + 1}`;
     for (let j = 0; j < Math.max(...grid.map(r => r.length)); j++) {

@@ -52,7 +52,7 @@ def iv_solve(phi, z, target, use, period, window=0):
     use : numpy.ndarray of bool, shape (n,)
         The samples whose equations count.
     period : int
-        N.
+        The period N, points a period.
     window : int, optional
         Half-width of the pooled points (0).
 
@@ -131,7 +131,7 @@ def fit_periodic_iv(u, y, period, na, nb, delay, window=0, iterations=ITERATIONS
     u, y : array_like, shape (n,)
         Input and output deviations, finite, whole periods from the point 0.
     period : int
-        N.
+        The period N, points a period.
     na, nb, delay : int
         The structure (eq. 8).
     window : int, optional

@@ -50,7 +50,7 @@ class ControllerFamily:
     Attributes
     ----------
     period : int
-        N.
+        The period N, points a period.
 
     Raises
     ------

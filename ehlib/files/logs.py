@@ -95,7 +95,7 @@ def isolated_outliers(y, period, threshold=OUTLIER):
     y : array_like, shape (n,)
         The signal, whole periods.
     period : int
-        N.
+        The period N, points a period.
     threshold : float, optional
         In robust standard deviations (default :data:`OUTLIER`).
 

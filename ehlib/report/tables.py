@@ -60,12 +60,12 @@ GLUE_DIGITS = 6
 def glue_numbers(values, decimals=0):
     """Glue each ``name: number`` of ``values`` for the chapter's prose and print them.
 
-    The prose shows them with ``{glue:text}`name:.Nf``` (myst-nb's glue); a float is glued with
-    :data:`GLUE_DIGITS` significant digits, not its full binary precision, so that the record
-    holds the number a reader sees rather than the rounding of one machine. The printed lines are
-    rounded to ``decimals`` (an int, or a dict name -> int). ``tests/book_reproduces.py`` compares
-    the glued values of a fresh execution at the precision the prose shows them. Needs myst-nb
-    (the book's environment).
+    The prose shows them by myst-nb's ``glue:text`` role with a format (``name:.Nf``); a
+    float is glued with :data:`GLUE_DIGITS` significant digits, not its full binary precision, so
+    that the record holds the number a reader sees rather than the rounding of one machine. The
+    printed lines are rounded to ``decimals`` (an int, or a dict name -> int).
+    ``tests/book_reproduces.py`` compares the glued values of a fresh execution at the precision
+    the prose shows them. Needs myst-nb (the book's environment).
     """
     from myst_nb import glue
 
@@ -311,12 +311,38 @@ def claim_list():
     return table
 
 
+def revisions_said():
+    """How the criteria of ``data/criteria.csv`` were revised after they were first written, in
+    words: on which dates, for how many of the claims, and which claims more than once.
+
+    >>> from ehlib.report.tables import revisions_said
+    >>> revisions_said().startswith("revised on ")
+    True
+    """
+    rows = pd.read_csv(CRITERIA_FILE, keep_default_na=False)
+    later = rows[rows.revision > 1]
+    if later.empty:
+        return "not revised since"
+    times = later.groupby("claim").size()
+    n = rows.claim.nunique()
+    dates = " and ".join(sorted(set(later.date)))
+    again = sorted(times[times > 1].index)
+    text = (f"revised on {dates}, for {len(times)} of the {n} claims"
+            if len(times) < n else f"revised on {dates}, for every claim")
+    if again:
+        text += f", {' and '.join(again)} more than once"
+    return text
+
+
 def criteria_revisions():
     """Every revision of the criteria (``data/criteria.csv``) after the first: the claim, the
-    revision, its date and its reason."""
+    revision, its date (left out when every revision has the same one, which
+    :func:`revisions_said` says) and its reason."""
     rows = pd.read_csv(CRITERIA_FILE, keep_default_na=False)
     rows = rows[rows.revision > 1][["claim", "revision", "date", "reason"]]
     rows.index = range(1, len(rows) + 1)
+    if rows.date.nunique() == 1 and len(rows) > 1:     # said once, by revisions_said
+        rows = rows.drop(columns="date")
     return rows
 
 
