@@ -181,6 +181,8 @@ CASES = {
     "stability.learning_radius": (lambda f: stability.learning_radius(G), "law"),
     "controller_files.StoredController": (lambda f: controller_files.StoredController(
         "pid", Z[:4], Z[:4], Z[:4], Z[:4], np.zeros((4, 0)), L=0, q_order=0), "law"),
+    "controller_files.write_json": (lambda f: controller_files.write_json([1], f["dir"] / "x.json"),
+                                    "data"),
     "controller_files.controller_to_dict": (lambda f: controller_files.controller_to_dict(CTRL),
                                            "ctrl"),
     "controller_files.save_controller": (lambda f: controller_files.save_controller(

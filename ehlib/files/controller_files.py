@@ -204,6 +204,17 @@ def _floats(values):
     return [float(v) for v in arr] if arr.ndim == 1 else [_floats(row) for row in arr]
 
 
+def write_json(data, path):
+    """Write the file content ``data`` (a dict) to ``path`` as the JSON files of this layer are
+    written (indent 1, a final newline), the folder made if it is missing; returns the path."""
+    if not isinstance(data, dict):
+        raise ValueError(f"data: expected a dict, got {type(data).__name__}")
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=1) + "\n")
+    return path
+
+
 def checksum(data):
     """``"sha256:<hex>"`` of a controller file's content ``data`` (a dict) without its
     ``checksum`` field: the SHA-256 of its JSON with sorted keys (floats as JSON writes them,
@@ -254,11 +265,7 @@ def save_controller(ctrl, path):
     ValueError
         ``ctrl`` of another type.
     """
-    data = controller_to_dict(ctrl)
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=1) + "\n")
-    return path
+    return write_json(controller_to_dict(ctrl), path)
 
 
 def _table(tables, name, shape, source):

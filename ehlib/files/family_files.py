@@ -22,7 +22,7 @@ import math
 import pathlib
 from dataclasses import dataclass, field
 
-from .controller_files import (ControllerFileError, StoredController, checksum,
+from .controller_files import (ControllerFileError, StoredController, checksum, write_json,
                                controller_from_dict, controller_to_dict)
 
 FORMAT = "ehlib-controller-family"
@@ -137,11 +137,7 @@ def save_family(family, path):
     ValueError
         ``family`` of another type.
     """
-    data = family_to_dict(family)
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=1) + "\n")
-    return path
+    return write_json(family_to_dict(family), path)
 
 
 def is_family(path):

@@ -37,7 +37,7 @@ import numpy as np
 from ..core.checks import integer
 from ..core.ident import ARXModel, PeriodicARXModel
 from ..core.nominal import Nominal
-from .controller_files import checksum
+from .controller_files import checksum, write_json
 
 FORMAT = "ehlib-arx-model"
 VERSION = 3
@@ -129,11 +129,7 @@ def save_model(model, path, fitted_on=None, nominal=None):
     >>> bool(np.array_equal(again.A, model.A)), again.dt
     (True, 0.0005)
     """
-    path = pathlib.Path(path)
-    data = model_to_dict(model, fitted_on, nominal)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=1) + "\n")
-    return path
+    return write_json(model_to_dict(model, fitted_on, nominal), path)
 
 
 def _field(data, name, source):
