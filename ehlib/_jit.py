@@ -11,6 +11,10 @@ afresh. The folder is ``$EHLIB_NUMBA_CACHE/<hash>`` (default ``~/.cache/ehlib/nu
 under ``$XDG_CACHE_HOME`` when that is set); ``EHLIB_NUMBA_CACHE=off`` compiles in every process,
 as without a cache. numba refuses a cached entry compiled for another CPU, and writes each entry
 atomically, so processes may share the folder.
+
+The rounding (``EHLIB_ROUNDING``, :mod:`ehlib._libm`: "exact", the default, or "perturbed", one
+ulp moved on a fixed pattern) is part of the folder's name, ``<hash>-perturbed`` for the second:
+compiled functions hold it as a constant, so each rounding keeps its own.
 """
 import functools
 import hashlib
@@ -39,6 +43,22 @@ def source_fingerprint():
     return digest.hexdigest()[:16]
 
 
+#: The environment variable that chooses the rounding of ehlib's elementary functions.
+ROUNDING_VARIABLE = "EHLIB_ROUNDING"
+ROUNDINGS = ("exact", "perturbed")
+
+
+def rounding(environ=None):
+    """The rounding chosen by ``EHLIB_ROUNDING`` ("exact" when unset or empty); a ``ValueError``
+    naming the variable for any other value."""
+    environ = os.environ if environ is None else environ
+    value = environ.get(ROUNDING_VARIABLE, "").strip().lower() or "exact"
+    if value not in ROUNDINGS:
+        raise ValueError(f"{ROUNDING_VARIABLE}: expected one of {', '.join(ROUNDINGS)}, got "
+                         f"{environ.get(ROUNDING_VARIABLE)!r}")
+    return value
+
+
 def cache_folder():
     """The folder compiled functions are cached in (module docstring), or None when the cache
     is off (``EHLIB_NUMBA_CACHE=off``)."""
@@ -48,7 +68,8 @@ def cache_folder():
     if not root:
         base = os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache"
         root = pathlib.Path(base) / "ehlib" / "numba"
-    return pathlib.Path(root) / source_fingerprint()
+    suffix = "" if rounding() == "exact" else f"-{rounding()}"
+    return pathlib.Path(root) / (source_fingerprint() + suffix)
 
 
 def jit(func):

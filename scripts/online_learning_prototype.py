@@ -45,8 +45,8 @@ def run(seed):
             corr = [np.corrcoef(nose[:-lag].ravel(), nose[lag:].ravel())[0, 1] for lag in (1, 2, 5)]
             print(f"seed {seed}: nose deviation correlated over revolutions, lag 1/2/5: "
                   + " / ".join(f"{c:.2f}" for c in corr))
-        print(f"seed {seed}  g {g:.1f}:  RMS {np.sqrt((E ** 2).mean(axis=1)).mean():5.1f}  "
-              f"max {np.abs(E).max(axis=1).mean():5.1f}  non-repeatable {np.sqrt((dev ** 2).mean()):5.1f} um"
+        print(f"seed {seed}  g {g:.1f}:  RMS {np.sqrt(np.square(E).mean(axis=1)).mean():5.1f}  "
+              f"max {np.abs(E).max(axis=1).mean():5.1f}  non-repeatable {np.sqrt(np.square(dev).mean()):5.1f} um"
               f"  (peak online correction {1e6 * np.abs(v).max():.0f} um)")
 
 

@@ -12,6 +12,7 @@ import sys
 import numpy as np
 import pandas as pd
 
+from ehlib.core import elementary
 from ehlib.experiments.baseline import run_baseline
 from ehlib.files.csv_tables import DATA_DIR
 from ehlib.report import paper
@@ -52,7 +53,8 @@ def point(values):
     cost = 0.0
     for a in cam.AMPLITUDES_MM:
         for ours, theirs in (("max", "max_error"), ("rms", "rms_error")):
-            cost += np.log(row[f"{ours}_{a:g}_um"] / paper.value(theirs, f"nominal {a} mm")) ** 2
+            ratio = row[f"{ours}_{a:g}_um"] / paper.value(theirs, f"nominal {a} mm")
+            cost += np.square(elementary.log(ratio))
     return dict(row, cost=float(cost), failure="")
 
 
@@ -65,7 +67,7 @@ def main():
             seen.add(values)
             rows.append(point(dict(zip(grid, values))))
             print(rows[-1], flush=True)
-    table = pd.DataFrame(rows).sort_values("cost")
+    table = pd.DataFrame(rows).sort_values("cost", kind="stable")
     path = DATA_DIR / "paper_matched_scan.csv"
     table.to_csv(path, index=False, float_format="%.6g")
     print(f"wrote {path}")

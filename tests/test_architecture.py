@@ -116,11 +116,13 @@ def test_grimp_sees_the_imports_made_inside_functions():
     assert "ehlib.studies.runs" in graph.find_modules_directly_imported_by("ehlib.cli.study")
 
 
-def test_the_top_of_the_package_holds_only_its_subpackages_and_three_files():
+def test_the_top_of_the_package_holds_only_its_subpackages_and_four_files():
     top = sorted(p.name for p in PACKAGE.iterdir() if p.name != "__pycache__")
     files = [n for n in top if n.endswith(".py")]
     folders = [n for n in top if (PACKAGE / n).is_dir()]
-    assert set(files) <= {"__init__.py", "__main__.py", "_jit.py"}, files
+    # _jit: numba, optional, for every layer; _libm: the elementary functions every layer
+    # computes with, the rig's physics included (public as ehlib.core.elementary)
+    assert set(files) <= {"__init__.py", "__main__.py", "_jit.py", "_libm.py"}, files
     assert sorted(folders) == sorted(LAYERS)
 
 

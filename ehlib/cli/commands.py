@@ -625,7 +625,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         raise ValueError(f"bounds: the nominal input spans {u_nom.min():.4g} .. "
                          f"{u_nom.max():.4g}, outside {bounds[0]:g} .. {bounds[1]:g}")
     r_delta = r - y_nom
-    nominal_rms = float(np.sqrt(np.mean(r_delta ** 2)))
+    nominal_rms = float(np.sqrt(np.mean(np.square(r_delta))))
     names = (pathlib.Path(model_path).name, None if plant is None else pathlib.Path(plant).name)
     common = dict(nominal_input=u_nom, nominal_output=y_nom, reference=r, dt=model.dt,
                   units=model.units, margin=float(margin), bounds=bounds,
@@ -649,7 +649,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         radius_on = robust.repetitive_radius_on(controller)
         details.update({"feedforward_converged": bool(run.converged),
                         "feedforward_cycles": int(run.cycles_total),
-                        "model_error_rms": float(np.sqrt(np.mean(run.error[-1] ** 2))),
+                        "model_error_rms": float(np.sqrt(np.mean(np.square(run.error[-1])))),
                         "noise_fed_back": robust.noise_gain(controller), "gain": float(gain)})
         settings = {"scheduling": scheduling, "feedforward_cycles": int(run.cycles_total),
                     "gain": float(gain), "noise_fed_back": details["noise_fed_back"]}
@@ -678,7 +678,7 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         def radius_on(p):
             return law_.spectral_radius(learning.lifted_operator(p))
 
-        details["model_error_rms"] = float(np.sqrt(np.mean((r_delta - G @ u) ** 2)))
+        details["model_error_rms"] = float(np.sqrt(np.mean(np.square(r_delta - G @ u))))
         settings = {"band": int(band), "mu": float(mu), "step": float(step),
                     "first_trials": FIRST_TRIALS}
         refused = None
@@ -822,7 +822,7 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     e = r - used.mean(axis=0)
     noise = float(np.sqrt(np.mean(used.var(axis=0, ddof=1) / used.shape[0]))) \
         if used.shape[0] > 1 else 0.0
-    trial_rms = float(np.sqrt(np.mean(e ** 2)))
+    trial_rms = float(np.sqrt(np.mean(np.square(e))))
     G = learning.lifted_operator(model)
     basis = None if band is None else _band_basis(N, band)
     law = learning.NormOptimalILC(G, mu=mu, step=step, basis=basis, bounds=bounds)
@@ -830,7 +830,7 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     nxt = law.update(held, e)
     predicted = e - G @ (nxt - held)
     done = Learnt(next_input=nxt, path=None, trial_rms=trial_rms,
-                  predicted_rms=float(np.sqrt(np.mean(predicted ** 2))), radius=radius,
+                  predicted_rms=float(np.sqrt(np.mean(np.square(predicted)))), radius=radius,
                   periods=periods, noise=noise)
     if radius.verdict != "stable":
         done.accepted = False
@@ -845,8 +845,8 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
         if moved > 1e-9 * max(float(np.max(np.abs(held))), 1e-300):
             raise ValueError(f"{log}: the trial's input differs from the input of {previous} "
                              f"(by up to {moved:.3g}): give the file whose input it ran")
-        done.previous_predicted = float(np.sqrt(np.mean(before["predicted_error"] ** 2)))
-        done.previous_trial = float(np.sqrt(np.mean(before["trial_error"] ** 2)))
+        done.previous_predicted = float(np.sqrt(np.mean(np.square(before["predicted_error"]))))
+        done.previous_trial = float(np.sqrt(np.mean(np.square(before["trial_error"]))))
         allowance = NOISE_ALLOWANCE * noise
         if trial_rms > done.previous_predicted + allowance:
             done.accepted = False

@@ -3,4 +3,4 @@ stability test, learning and evaluation. It imports no rig, no files, no plots, 
 
 __all__ = ["checks", "fixed_point", "harmonics", "ident", "instrumental", "angle_domain",
            "nominal", "validation", "structure_by_prediction", "repetitive", "robustness",
-           "learning", "lifted", "stability", "evaluation"]
+           "learning", "lifted", "stability", "evaluation", "elementary"]

@@ -118,7 +118,7 @@ class Evaluation:
     def per_cycle(self, key="rms"):
         """Each period's RMS (``"rms"``) or maximum absolute (``"max"``) error, m."""
         if key == "rms":
-            return np.sqrt(np.mean(self.error ** 2, axis=1))
+            return np.sqrt(np.mean(np.square(self.error), axis=1))
         if key == "max":
             return np.max(np.abs(self.error), axis=1)
         raise ValueError(f"key: expected 'rms' or 'max', got {key!r}")
@@ -368,7 +368,8 @@ def accept(candidate, current, k=2.0, batch=BATCH):
         return Decision(False, float("nan"), float("nan"), float("nan"), "no result on the rig")
     margins = {}
     for key in ("rms", "max"):
-        se = np.hypot(candidate.standard_error(key, batch), current.standard_error(key, batch))
+        se_a, se_b = candidate.standard_error(key, batch), current.standard_error(key, batch)
+        se = np.sqrt(se_a * se_a + se_b * se_b)
         margins[key] = float(k * se) if np.isfinite(se) else 0.0
     new, old = candidate.metrics, current.metrics
     d_rms = new["rms"] - old["rms"]

@@ -11,9 +11,12 @@ across its 0.6 µm step, and the run follows another noise path from there.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .._jit import jit
+from .._libm import ceil_log2
 
 
 #: Fractional bits of a stored table below its full scale: a resolution of 2^-20 (1e-6) of the
@@ -59,7 +62,7 @@ def quantised(x, bits=TABLE_BITS):
     peak = float(np.max(np.abs(x))) if x.size else 0.0
     if peak == 0.0:
         return x.copy()
-    step = 2.0 ** (np.ceil(np.log2(peak)) - int(bits))
+    step = math.ldexp(1.0, ceil_log2(peak) - int(bits))
     return np.round(x / step) * step
 
 

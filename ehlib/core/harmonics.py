@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _libm
+
 
 def _check(signal, low, high):
     signal = np.asarray(signal, dtype=float)
@@ -37,6 +39,26 @@ def harmonic_part(signal, low, high):
     return np.fft.irfft(keep, n=signal.size)
 
 
+def strongest(signal, top=3):
+    """The ``top`` strongest harmonics 0 .. N/2 of one period of ``signal`` (0 is the mean; in
+    increasing order, ties going to the lower harmonic) and the amplitude of every harmonic
+    (``2 |c_h| / N``: the peak of its sinusoid, twice the mean for h = 0).
+
+    >>> import numpy as np
+    >>> from ehlib.core.harmonics import strongest
+    >>> j = np.arange(20)
+    >>> h, amp = strongest(np.sin(2 * np.pi * 3 * j / 20) + 0.5 * np.cos(2 * np.pi * 7 * j / 20), 2)
+    >>> h.tolist(), [round(float(a), 4) for a in amp[h]]
+    ([3, 7], [1.0, 0.5])
+    """
+    signal, _, _ = _check(signal, 0, 0)
+    if isinstance(top, bool) or int(top) != top or not 1 <= top <= signal.size // 2 + 1:
+        raise ValueError(f"top: expected a count in 1 .. {signal.size // 2 + 1}, got {top!r}")
+    amplitude = 2 * _libm.cabs(np.fft.rfft(signal)) / signal.size
+    order = np.argsort(-amplitude, kind="stable")[:int(top)]
+    return np.sort(order), amplitude
+
+
 def band_rms(signal, low, high):
     """RMS of :func:`harmonic_part` (the same units as ``signal``).
 
@@ -46,7 +68,7 @@ def band_rms(signal, low, high):
     >>> round(band_rms(np.sin(2 * np.pi * 3 * j / 20), 3, 3), 4)     # 1 / sqrt(2)
     0.7071
     """
-    return float(np.sqrt(np.mean(harmonic_part(signal, low, high) ** 2)))
+    return float(np.sqrt(np.mean(np.square(harmonic_part(signal, low, high)))))
 
 
 def band_rms_hz(signal, sample_time, bands):

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .. import _libm
 from .._jit import jit
 
 #: Condition number of the regressor above which a fit warns that the data do not excite it.
@@ -136,17 +137,47 @@ def estimate_delay(u, y, max_delay=10, n_taps=60, significance=4.0, floor=1e-6):
         raise ValueError(f"floor: must be a number in [0, 1), got {floor!r}")
     if y.size < 4 * n_taps:
         raise ValueError(f"u, y: {y.size} samples are too few for a {n_taps}-tap estimate")
+    h, se = _fir_fit(u, y, n_taps)
+    smallest = floor * float(np.max(np.abs(h)))
+    for lag in range(min(max_delay, n_taps - 1) + 1):
+        if abs(h[lag]) > significance * se[lag] and abs(h[lag]) > smallest:
+            return lag
+    raise ValueError(f"u, y: no significant response within {max_delay} samples")
+
+
+def delay_runner_up(u, y, delay, n_taps=60):
+    """How near a shorter delay came: the largest FIR coefficient before lag ``delay`` in its
+    standard errors, ``max |h_k| / se_k`` over k < delay (the same fit as
+    :func:`estimate_delay`; 0 for ``delay`` 0). Against the threshold (4 by default) it is the
+    margin of the choice: a figure near the threshold is a delay another rounding may move.
+
+    >>> import numpy as np
+    >>> from ehlib.core import ident
+    >>> u = np.random.default_rng(0).standard_normal(400)
+    >>> y = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=3).simulate(u)
+    >>> bool(ident.delay_runner_up(u, y + 0.01 * np.random.default_rng(1).standard_normal(400), 3) < 4)
+    True
+    """
+    u, y = _check_pair(u, y)
+    if isinstance(delay, bool) or int(delay) != delay or not 0 <= delay < n_taps:
+        raise ValueError(f"delay: expected a lag in 0 .. {n_taps - 1}, got {delay!r}")
+    if y.size < 4 * n_taps:
+        raise ValueError(f"u, y: {y.size} samples are too few for a {n_taps}-tap estimate")
+    if delay == 0:
+        return 0.0
+    h, se = _fir_fit(u, y, n_taps)
+    return float(np.max(np.abs(h[:int(delay)]) / np.where(se[:int(delay)] > 0, se[:int(delay)], np.inf)))
+
+
+def _fir_fit(u, y, n_taps):
+    """The FIR estimate of ``n_taps`` taps by least squares and each tap's standard error."""
     phi = np.column_stack([np.concatenate([np.zeros(i), u[:u.size - i]]) for i in range(n_taps)])
     phi, target = phi[n_taps:], y[n_taps:]
     h, *_ = np.linalg.lstsq(phi, target, rcond=None)
     resid = target - phi @ h
     sigma2 = resid @ resid / (target.size - n_taps)
     se = np.sqrt(sigma2 * np.diag(np.linalg.inv(phi.T @ phi)))
-    smallest = floor * float(np.max(np.abs(h)))
-    for lag in range(min(max_delay, n_taps - 1) + 1):
-        if abs(h[lag]) > significance * se[lag] and abs(h[lag]) > smallest:
-            return lag
-    raise ValueError(f"u, y: no significant response within {max_delay} samples")
+    return h, se
 
 
 def _check_pair(u, y):
@@ -788,9 +819,9 @@ def periodic_standard_errors(model, u, y):
         dof = p.shape[0] - n_par
         if dof < 1:
             raise ValueError(f"u, y: point {point} has no residual degrees of freedom")
-        sigma2 = float(np.sum((t - p @ theta[point]) ** 2) / dof)
+        sigma2 = float(np.sum(np.square(t - p @ theta[point])) / dof)
         r_inv = np.linalg.inv(np.linalg.qr(p, mode="r"))      # (P^T P)^-1 = R^-1 R^-T
-        se[point] = np.sqrt(sigma2 * np.sum(r_inv ** 2, axis=1))
+        se[point] = np.sqrt(sigma2 * np.sum(np.square(r_inv), axis=1))
     return se[:, :model.na], se[:, model.na:]
 
 
@@ -848,7 +879,7 @@ def prediction_error_stats(model, u, y, period, skip=None):
     err[:skip] = np.nan
     err = err.reshape(-1, period)
     return pd.DataFrame({"mean": np.nanmean(err, axis=0), "std": np.nanstd(err, axis=0),
-                         "rms": np.sqrt(np.nanmean(err ** 2, axis=0))},
+                         "rms": np.sqrt(np.nanmean(np.square(err), axis=0))},
                         index=pd.RangeIndex(period, name="j"))
 
 
@@ -870,13 +901,13 @@ def random_periodic_arx(period, na, nb, delay=1, variation=0.5, seed=None):
     angle = np.concatenate([rng.uniform(0.1, np.pi - 0.1, n_pairs), np.zeros(n_real)])
     A = np.ones((int(period), na + 1))
     for t in j:
-        radius = radius0 * (1 + 0.15 * np.sin(2 * np.pi * t / period + np.arange(radius0.size)))
-        roots = radius * np.exp(1j * angle)
+        radius = radius0 * (1 + 0.15 * _libm.sin(2 * np.pi * t / period + np.arange(radius0.size)))
+        roots = radius * _libm.unit_circle(angle)
         roots = np.concatenate([roots[:n_pairs], np.conj(roots[:n_pairs]), roots[n_pairs:].real])
         A[t] = np.real(np.poly(roots)) if na else 1.0
     b0 = rng.uniform(0.2, 1.0, nb + 1)
     phase = rng.uniform(0, 2 * np.pi, nb + 1)
-    B = b0 * (1 + variation * np.cos(2 * np.pi * j[:, None] / period + phase))
+    B = b0 * (1 + variation * _libm.cos(2 * np.pi * j[:, None] / period + phase))
     return PeriodicARXModel(A=A, B=B, delay=delay)
 
 

@@ -54,6 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _libm
 from .fixed_point import matvec, quantised
 from .ident import ARXModel, PeriodicARXModel, not_a_model
 
@@ -189,8 +190,8 @@ def harmonic_basis(N, harmonics):
     k = np.arange(N)
     columns = [np.full(N, 1.0 / np.sqrt(N))]
     for h in range(1, int(harmonics) + 1):
-        columns += [np.sqrt(2.0 / N) * np.cos(2 * np.pi * h * k / N),
-                    np.sqrt(2.0 / N) * np.sin(2 * np.pi * h * k / N)]
+        phase = 2 * np.pi * ((h * k) % N) / N
+        columns += [np.sqrt(2.0 / N) * _libm.cos(phase), np.sqrt(2.0 / N) * _libm.sin(phase)]
     return np.column_stack(columns)
 
 
@@ -306,8 +307,8 @@ class NormOptimalILC:
         self.norm = float(np.linalg.norm(G, 2))
         if self.norm == 0:
             raise ValueError("G: is zero; the model has no gain to learn with")
-        self.penalty = self.mu * self.norm ** 2          # on the change du
-        self.input_penalty = self.rho * self.norm ** 2   # on delta_in + du
+        self.penalty = self.mu * self.norm * self.norm          # on the change du
+        self.input_penalty = self.rho * self.norm * self.norm   # on delta_in + du
         self.basis = _check_basis(basis, self.N)
         F = np.eye(self.N) if self.basis is None else self.basis
         GF = G @ F
@@ -347,7 +348,7 @@ class NormOptimalILC:
             raise ValueError("basis: the contraction factors are for a law without a band; use "
                              "spectral_radius(), which is restricted to the band")
         s = np.linalg.svd(self.G, compute_uv=False)
-        return 1.0 - self.step * s ** 2 / (s ** 2 + self.penalty)
+        return 1.0 - self.step * np.square(s) / (np.square(s) + self.penalty)
 
     def spectral_radius(self, G=None, step=None):
         r"""Spectral radius of the trial-to-trial map of the input, :math:`I - \gamma\, (K G +
@@ -364,7 +365,7 @@ class NormOptimalILC:
         :math:`I - \gamma\, F^T (K G + L) F`: every input the learning produces lies in the span of
         F, so that is all the map acts on, and the radius certifies convergence of the whole learnt
         input."""
-        return float(np.max(np.abs(np.linalg.eigvals(self.trial_map(G, step)))))
+        return float(np.max(_libm.cabs(np.linalg.eigvals(self.trial_map(G, step)))))
 
     def trial_map(self, G=None, step=None):
         r"""The trial-to-trial map of the learnt input on a plant ``G``: :math:`I - \gamma\,
@@ -525,7 +526,7 @@ class OnlineLearning:
         else:
             F = self.basis
             T = self.forget * np.eye(F.shape[1]) - self.gain * (F.T @ self.K @ G @ F)
-        return float(np.max(np.abs(np.linalg.eigvals(T))))
+        return float(np.max(_libm.cabs(np.linalg.eigvals(T))))
 
 
 def simulate_on_model(law, r_delta, steps=None):
@@ -611,7 +612,7 @@ class LearningResult:
 
     def trial_rms(self):
         """RMS of each trial's averaged error (n_trials,)."""
-        return np.sqrt(np.mean(self.trial_errors ** 2, axis=1))
+        return np.sqrt(np.mean(np.square(self.trial_errors), axis=1))
 
     def best_trial(self, window=5):
         """The trial whose error, as a running median over ``window`` neighbouring trials, was
@@ -851,12 +852,12 @@ def certificate(law, G, r_delta, steps, noise_rms=0.0):
         raise ValueError(f"noise_rms: must be finite and >= 0, got {noise_rms}")
     F = np.eye(law.N) if law.basis is None else law.basis
     maps = {float(s): law.trial_map(G, s) for s in (steps.max(), steps.min())}
-    radius = max(float(np.max(np.abs(np.linalg.eigvals(T)))) for T in maps.values())
+    radius = max(float(np.max(_libm.cabs(np.linalg.eigvals(T)))) for T in maps.values())
     norm = max(float(np.linalg.norm(T, 2)) for T in maps.values())
     FK = F.T @ law.gain                                    # (m, N): the learnt coordinates
     X = F.T @ (law.gain @ G + law.leak) @ F
     drive = FK @ r_delta
-    QQ = (noise_rms ** 2) * (FK @ FK.T)
+    QQ = noise_rms * noise_rms * (FK @ FK.T)
     a = np.zeros(F.shape[1])
     S = np.zeros((F.shape[1], F.shape[1]))
     peak = 0.0
@@ -864,7 +865,7 @@ def certificate(law, G, r_delta, steps, noise_rms=0.0):
     for s in steps:
         T = eye - s * X
         a = T @ a + s * drive
-        S = T @ S @ T.T + s ** 2 * QQ
+        S = T @ S @ T.T + s * s * QQ
         peak = max(peak, float(np.max(np.abs(F @ a))))
     spread = float(np.sqrt(max(np.max(np.einsum("ij,jk,ik->i", F, S, F)), 0.0)))
     return Certificate(radius=radius, norm=norm, dimension=int(F.shape[1]), input_peak=peak,

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _libm
 from .checks import callable_, integer, number
 from .ident import ARXModel, PeriodicARXModel, arx_recursion
 from .fixed_point import quantised, rowwise_dot
@@ -129,7 +130,7 @@ def zpetc(A, B, delay):
         raise ValueError("A: expected a 1-D array with A[0] == 1")
     if B.ndim != 1 or B.size < 1 or not np.any(B):
         raise ValueError("B: expected a 1-D array, not all zero")
-    b = float(np.sum(np.abs(B)) ** 2)
+    b = float(np.square(np.sum(np.abs(B))))
     return np.convolve(A, B[::-1]) / b, integer("delay", delay, low=0) + B.size - 1, b
 
 
@@ -140,8 +141,9 @@ def learning_gain(B, omega):
     B = np.asarray(B, dtype=float)
     if B.ndim != 1 or not np.any(B) or not np.all(np.isfinite(B)):
         raise ValueError("B: expected a finite 1-D array, not all zero")
-    z = np.exp(-1j * np.outer(np.atleast_1d(omega), np.arange(B.size)))
-    return np.abs(z @ B) ** 2 / np.sum(np.abs(B)) ** 2
+    z = _libm.unit_circle(-np.outer(np.atleast_1d(omega), np.arange(B.size)))
+    h = z @ B
+    return (h.real * h.real + h.imag * h.imag) / np.square(np.sum(np.abs(B)))
 
 
 def point_learning_gains(model, omega=0.0):
@@ -319,7 +321,8 @@ class LoopResult:
         return self.error.shape[0]
 
 
-def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None, bounds=None):
+def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None, bounds=None,
+                   memory=None):
     """Run the repetitive loop for ``n_cycles`` periods against a plant.
 
     ``advance(k0, delta_in)`` applies the block of input deviations starting at sample ``k0`` and
@@ -345,6 +348,10 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None, bou
         each point. The input is clipped to them and the repetitive memory keeps what was
         applied (``u_rep = clipped input - feedforward``: anti-windup), as the runtime does
         with a controller's bounds (default None: no limits).
+    memory : array_like, shape (N,), optional
+        The repetitive memory the loop starts from: the repetitive input of the period before
+        the run, its corrections zero (default None: zero). With ``memory`` the feedforward, and
+        the first period's input is ``Q memory``.
 
     Returns
     -------
@@ -388,6 +395,12 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None, bou
     if int(n_cycles) != n_cycles or n_cycles < 1:
         raise ValueError(f"n_cycles: must be a positive integer, got {n_cycles}")
     callable_("advance", advance)
+    lead = 0
+    if memory is not None:
+        memory = np.asarray(memory, dtype=float)
+        if memory.shape != (N,) or not np.all(np.isfinite(memory)):
+            raise ValueError(f"memory: expected {N} finite values, got shape {memory.shape}")
+        lead = N                               # the period before the run, its memory given
     if bounds is not None:
         try:
             lower = np.broadcast_to(np.asarray(bounds[0], dtype=float), (N,))
@@ -397,14 +410,16 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None, bou
                              f"values") from None
         if np.any(np.isnan(lower)) or np.any(np.isnan(upper)) or np.any(lower >= upper):
             raise ValueError("bounds: expected lower < upper at every point, no NaN")
-    total = int(n_cycles) * N
+    total = int(n_cycles) * N + lead
     e = np.zeros(total)
     y = np.zeros(total)
     u_rep = np.zeros(total)
     w = np.zeros(total)
     u_all = np.zeros(total)
-    w_done = 0
-    k0 = 0
+    if lead:
+        u_rep[:N] = memory
+    w_done = lead
+    k0 = lead
     while k0 < total:
         k1 = min(k0 + controller.horizon, total)
         u_rep[k0:k1] = controller.inputs(u_rep, w, k0, k1)
@@ -415,16 +430,42 @@ def run_repetitive(advance, controller, r_delta, n_cycles, feedforward=None, bou
             moved = clipped != u_all[k0:k1]
             u_all[k0:k1] = clipped
             u_rep[k0:k1] = np.where(moved, clipped - ff[j], u_rep[k0:k1])
-        y[k0:k1] = _advanced(advance, k0, u_all[k0:k1])
+        y[k0:k1] = _advanced(advance, k0 - lead, u_all[k0:k1])
         e[k0:k1] = r_delta[j] - y[k0:k1]
         w_to = max(w_done, k1 - controller.L)
         w[w_done:w_to] = controller.corrections(e, w_done, w_to)
         w_done = w_to
         k0 = k1
     shape = (int(n_cycles), N)
-    return LoopResult(error=e.reshape(shape), output=y.reshape(shape),
-                      input=u_all.reshape(shape), repetitive=u_rep.reshape(shape),
+    return LoopResult(error=e[lead:].reshape(shape), output=y[lead:].reshape(shape),
+                      input=u_all[lead:].reshape(shape), repetitive=u_rep[lead:].reshape(shape),
                       feedforward=ff.copy())
+
+
+def hold_input(advance, delta_in, r_delta, n_cycles):
+    """The fixed input deviation ``delta_in`` (N,) held for ``n_cycles`` periods against a
+    plant (:func:`run_repetitive`'s ``advance``), no repetitive loop: a :class:`LoopResult`
+    whose repetitive input is zero.
+
+    >>> import numpy as np
+    >>> from ehlib.core import ident, repetitive
+    >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5]), delay=1)
+    >>> res = repetitive.hold_input(repetitive.model_plant(model, 100), np.ones(10), np.ones(10), 10)
+    >>> round(float(res.output[-1, 0]), 6), float(res.repetitive.max())
+    (1.0, 0.0)
+    """
+    delta_in = np.asarray(delta_in, dtype=float)
+    r_delta = np.asarray(r_delta, dtype=float)
+    N = r_delta.size
+    if r_delta.ndim != 1 or delta_in.shape != (N,) or not np.all(np.isfinite(delta_in)):
+        raise ValueError(f"delta_in: expected {N} finite values, one period, got shape "
+                         f"{delta_in.shape}")
+    n_cycles = integer("n_cycles", n_cycles, low=1)
+    callable_("advance", advance)
+    u = np.tile(delta_in, n_cycles)
+    y = _advanced(advance, 0, u).reshape(n_cycles, N)
+    return LoopResult(error=r_delta[None, :] - y, output=y, input=u.reshape(n_cycles, N),
+                      repetitive=np.zeros((n_cycles, N)), feedforward=delta_in.copy())
 
 
 def _advanced(advance, k0, block):
@@ -610,10 +651,10 @@ def tracking_metrics(error, last=10):
     mean = tail.mean(axis=0)
     return {
         "max": float(np.mean(np.max(np.abs(tail), axis=1))),
-        "rms": float(np.mean(np.sqrt(np.mean(tail ** 2, axis=1)))),
+        "rms": float(np.mean(np.sqrt(np.mean(np.square(tail), axis=1)))),
         "max_mean": float(np.max(np.abs(mean))),
-        "rms_mean": float(np.sqrt(np.mean(mean ** 2))),
-        "nonrepeatable_rms": float(np.sqrt(np.mean((tail - mean) ** 2))) if last > 1 else 0.0,
+        "rms_mean": float(np.sqrt(np.mean(np.square(mean)))),
+        "nonrepeatable_rms": float(np.sqrt(np.mean(np.square(tail - mean)))) if last > 1 else 0.0,
     }
 
 
@@ -630,5 +671,17 @@ def cycle_multiplier(B, N, q_order=4, harmonics=None):
     N = integer("N", N, low=1)
     harmonics = N // 2 if harmonics is None else integer("harmonics", harmonics, low=0)
     w = 2 * np.pi * np.arange(harmonics + 1) / N
-    q = np.cos(w / 2) ** (2 * integer("q_order", q_order, low=0))
-    return np.abs(q * (1.0 - learning_gain(B, w)))
+    return np.abs(q_gain(w, q_order) * (1.0 - learning_gain(B, w)))
+
+
+def q_gain(omega, q_order=4):
+    r"""The gain of the zero-phase low-pass Q of eq. (15) at the frequencies ``omega``
+    (rad/sample): :math:`Q(e^{j\omega}) = \cos^{2 q}(\omega / 2)` for
+    :math:`Q = [0.25 q + 0.5 + 0.25 q^{-1}]^{q}` (the paper's q = 4: :math:`\cos^8`).
+
+    >>> from ehlib.core.repetitive import q_gain
+    >>> [round(float(g), 4) for g in q_gain([0.0, 3.141592653589793 / 2])]
+    [1.0, 0.0625]
+    """
+    w = np.asarray(omega, dtype=float)
+    return _libm.ipow(_libm.cos(w / 2), 2 * integer("q_order", q_order, low=0))

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _libm
 from .checks import callable_, integer, number
 from .ident import PeriodicARXModel
 from .lifted import lifted_stability
@@ -81,13 +82,9 @@ def gain_scaled(model, scale):
 def _power(roots, exponent):
     """``roots`` to ``exponent`` (principal branch), those on the negative real axis kept on it
     (a zero kept where it is, a pole's modulus powered)."""
-    out = []
-    for r in roots:
-        if abs(r.imag) <= 1e-12 * max(abs(r), 1e-300) and r.real < 0:
-            out.append(r)
-        else:
-            out.append(complex(r) ** exponent)
-    return np.array(out, dtype=complex)
+    roots = np.asarray(roots, dtype=complex)
+    on_axis = (np.abs(roots.imag) <= 1e-12 * np.maximum(_libm.cabs(roots), 1e-300)) & (roots.real < 0)
+    return np.where(on_axis, roots, _libm.cpower(roots, exponent)) if roots.size else roots
 
 
 def time_scaled(model, scale):
@@ -326,7 +323,7 @@ def noise_gain(controller, plant=None, periods=60, seed=0):
 
     run_repetitive(measured, controller, np.zeros(N), periods)
     tail = caused[total // 2:]
-    return float(np.sqrt(np.mean(tail ** 2)))
+    return float(np.sqrt(np.mean(np.square(tail))))
 
 
 def scheduled_radii(controllers, speeds, schedule="interpolate", margin=MARGIN, points=5):

@@ -48,6 +48,7 @@ import subprocess
 
 import numpy as np
 
+from .._libm import ceil_log2
 from ..core.checks import instance
 from ..core.fixed_point import TABLE_BITS
 from ..files.controller_files import TABLES, StoredController, load_controller_file
@@ -95,7 +96,7 @@ def integer_table(values, bits=TABLE_BITS):
     peak = float(np.max(np.abs(x))) if x.size else 0.0
     if peak == 0.0:
         return np.zeros(x.shape, dtype=np.int64), 0
-    exponent = int(math.ceil(math.log2(peak))) - int(bits)
+    exponent = ceil_log2(peak) - int(bits)
     ints = np.round(np.ldexp(x, -exponent))
     if not np.array_equal(np.ldexp(ints, exponent), x):
         raise ValueError("values: not on the fixed-point grid of a stored table "
@@ -184,7 +185,7 @@ def export(ctrl, fmt, folder):
     if fmt == "json":
         def one(m):
             return dict(_header_data(m), tables={
-                name: {"integers": ints.tolist(), "exponent": e, "scale": 2.0 ** e}
+                name: {"integers": ints.tolist(), "exponent": e, "scale": math.ldexp(1.0, e)}
                 for name, (ints, e) in tables(m).items()})
         data = one(ctrl) if isinstance(ctrl, StoredController) else {
             "schedule": ctrl.schedule, "speeds": list(ctrl.speeds),
@@ -207,7 +208,7 @@ def export(ctrl, fmt, folder):
         paths[2].write_text("tap,q\n" + "\n".join(f"{c},{int(v)}" for c, v in
                                                    enumerate(t["q"][0])) + "\n")
         paths[3].write_text("table,exponent,scale\n" + "\n".join(
-            f"{name},{e},{2.0 ** e!r}" for name, (_, e) in t.items()) + "\n")
+            f"{name},{e},{math.ldexp(1.0, e)!r}" for name, (_, e) in t.items()) + "\n")
         return paths
     header, source = c_source(ctrl)
     (folder / HEADER).write_text(header)
@@ -232,7 +233,7 @@ def _c_array(name, ints, ctype="int32_t"):
 
 
 def _scale(e):
-    return f"{float(2.0 ** e).hex()}  /* 2^{e} */"
+    return f"{math.ldexp(1.0, e).hex()}  /* 2^{e} */"
 
 
 def _template(name):
@@ -262,7 +263,7 @@ def _tables_c(members):
         ints = np.array([t[name][0] for t in ts]) if family else ts[0][name][0]
         arrays.append(_c_array(table, ints))
         if family:
-            scales = ", ".join(f"{float(2.0 ** t[name][1]).hex()}" for t in ts)
+            scales = ", ".join(f"{math.ldexp(1.0, t[name][1]).hex()}" for t in ts)
             arrays.append(f"static const double {table}_SCALE[{len(members)}] = {{{scales}}};\n")
         else:
             arrays.append(f"static const double {table}_SCALE = {_scale(ts[0][name][1])};\n")

@@ -74,6 +74,13 @@ class Selection:
     def criterion_um(self):
         return float(self.table.loc[self.table.chosen, "criterion_um"].iloc[0])
 
+    @property
+    def runner_up_criterion_um(self):
+        """The best criterion among the structures not chosen (the margin of the choice; NaN
+        with one candidate)."""
+        others = self.table.loc[~self.table.chosen, "criterion_um"]
+        return float(others.min()) if len(others) else float("nan")
+
 
 def ensemble_error(controller, feedforward, r_delta, plants, cycles=CYCLES, last=LAST):
     """Perturbed RMS error (m) of ``controller`` with ``feedforward`` on each of ``plants``.
@@ -92,7 +99,7 @@ def ensemble_error(controller, feedforward, r_delta, plants, cycles=CYCLES, last
             res = repetitive.run_repetitive(repetitive.model_plant(plant, cycles * r_delta.size),
                                             controller, r_delta, cycles, feedforward=feedforward)
             e = res.error[-int(last):]
-            rms = float(np.mean(np.sqrt(np.mean(e ** 2, axis=1))))
+            rms = float(np.mean(np.sqrt(np.mean(np.square(e), axis=1))))
         out.append(rms if np.isfinite(rms) and np.all(np.abs(e) < bound) else np.inf)
     return np.array(out)
 

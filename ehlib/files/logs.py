@@ -241,11 +241,11 @@ def repeat_share(x, period):
     reps = x.size // period
     part = x[:reps * period]
     spread = part - part.mean()
-    total = float(np.sum(spread ** 2))
+    total = float(np.sum(np.square(spread)))
     if total == 0:
         return 0.0
     mean = spread.reshape(reps, period).mean(axis=0)
-    return float(reps * np.sum(mean ** 2) / total)
+    return float(reps * np.sum(np.square(mean)) / total)
 
 
 def best_period(x, period):

@@ -19,9 +19,9 @@ chapter 11, ``scripts/example_machine_logs.py``). Only the library core is used 
 from __future__ import annotations
 
 import numpy as np
-
 import pandas as pd
 
+from .. import _libm
 from ..core import learning, lifted, repetitive
 from ..core.ident import (PeriodicARXModel, fit_periodic_arx, periodic_standard_errors,
                           random_periodic_arx)
@@ -47,8 +47,8 @@ def identification_noise(N=200, na=4, nb=3, delay=2, noise=0.05, cycles=(30, 120
         e = noise * rng.standard_normal(u.size)
         eq = fit_periodic_arx(u, true.simulate(u, noise=e), N, na, nb, delay)
         out = fit_periodic_arx(u, true.simulate(u) + e, N, na, nb, delay)
-        rows[n] = {"equation noise": float(np.sqrt(np.mean((eq.B - true.B) ** 2))),
-                   "output noise": float(np.sqrt(np.mean((out.B - true.B) ** 2)))}
+        rows[n] = {"equation noise": float(np.sqrt(np.mean(np.square(eq.B - true.B)))),
+                   "output noise": float(np.sqrt(np.mean(np.square(out.B - true.B))))}
     return float(exact), pd.DataFrame(rows).T.rename_axis("cycles")
 
 
@@ -91,12 +91,12 @@ def resonance_arx(omega_n, zeta, dt):
     if not (omega_n > 0 and 0 < zeta < 1 and dt > 0):
         raise ValueError(f"omega_n, zeta, dt: expected omega_n > 0, 0 < zeta < 1, dt > 0, got "
                          f"{omega_n}, {zeta}, {dt}")
-    sigma, omega = zeta * omega_n, omega_n * np.sqrt(1 - zeta ** 2)
-    r, theta = np.exp(-sigma * dt), omega * dt
-    a1, a2 = -2 * r * np.cos(theta), r ** 2
+    sigma, omega = zeta * omega_n, omega_n * np.sqrt(1 - zeta * zeta)
+    r, theta = _libm.exp(-sigma * dt), omega * dt
+    a1, a2 = -2 * r * _libm.cos(theta), r * r
 
     def step(t):        # the continuous step response, which the ZOH model matches at samples
-        return 1 - np.exp(-sigma * t) * (np.cos(omega * t) + sigma / omega * np.sin(omega * t))
+        return 1 - _libm.exp(-sigma * t) * (_libm.cos(omega * t) + sigma / omega * _libm.sin(omega * t))
 
     b0 = step(dt)                              # y(1) = b0
     b1 = step(2 * dt) + a1 * b0 - b0           # y(2) = -a1 y(1) + b0 + b1
@@ -134,7 +134,7 @@ def varying_stiffness_model(period=50, dt=1e-3, f0=40.0, zeta=0.2, depth=DEPTH):
         raise ValueError(f"period: must be an integer >= 2, got {period}")
     if not 0 <= depth < 1:
         raise ValueError(f"depth: must be in [0, 1), got {depth}")
-    k = 1 + depth * np.sin(2 * np.pi * np.arange(int(period)) / period)   # k_j / k_0
+    k = 1 + depth * _libm.sin(2 * np.pi * np.arange(int(period)) / period)   # k_j / k_0
     rows = [resonance_arx(2 * np.pi * f0 * np.sqrt(kj), zeta / np.sqrt(kj), dt) for kj in k]
     return PeriodicARXModel(A=np.array([a for a, _ in rows]), B=np.array([b for _, b in rows]),
                             delay=1)
@@ -165,7 +165,7 @@ def worst_standard_errors(model, true, se):
 
 def natural_frequencies(model, dt):
     """The natural frequency of each point's poles, Hz: the largest pole angle over 2 pi dt."""
-    return np.array([np.angle(np.roots(a)).max() for a in model.A]) / (2 * np.pi * dt)
+    return np.array([_libm.angle(np.roots(a)).max() for a in model.A]) / (2 * np.pi * dt)
 
 
 def geometric_rate(values, first, last):
@@ -174,8 +174,8 @@ def geometric_rate(values, first, last):
     v = np.asarray(values, dtype=float)[first:last]
     if v.size < 2 or np.any(v <= 0):
         raise ValueError("values: need at least two positive values to fit a rate")
-    slope = np.polyfit(np.arange(v.size), np.log(v), 1)[0]
-    return float(np.exp(slope))
+    slope = np.polyfit(np.arange(v.size), _libm.log(v), 1)[0]
+    return float(_libm.exp(slope))
 
 
 #: A deviation log of the true model (:func:`simulated_log`), the one the identification grid
@@ -230,7 +230,7 @@ def convergence(true, fitted, reference, rc_cycles=12, trials=30, mu=1e-2, step=
     recursion = np.eye(N) - step * learning.lifted_operator(true) @ law.gain
     e, predicted = result.trial_errors[0], []
     for _ in range(trials):
-        predicted.append(np.sqrt(np.mean(e ** 2)))
+        predicted.append(np.sqrt(np.mean(np.square(e))))
         e = recursion @ e
     predicted = np.array(predicted)
     gain = np.linalg.svd(learning.lifted_operator(true), compute_uv=False)
@@ -238,8 +238,8 @@ def convergence(true, fitted, reference, rc_cycles=12, trials=30, mu=1e-2, step=
             "rc_change": change, "rc_radius": float(radius),
             "rc_rate": geometric_rate(change, 1, rc_cycles - 1),
             "ilc_rms": measured, "ilc_predicted": predicted,
-            "ilc_rate": float((measured[-1] / measured[0]) ** (1 / (trials - 1))),
-            "ilc_rate_predicted": float((predicted[-1] / predicted[0]) ** (1 / (trials - 1))),
+            "ilc_rate": float(_libm.power(measured[-1] / measured[0], 1 / (trials - 1))),
+            "ilc_rate_predicted": float(_libm.power(predicted[-1] / predicted[0], 1 / (trials - 1))),
             "ilc_radius": float(law.spectral_radius(learning.lifted_operator(true)))}
 
 
@@ -260,13 +260,13 @@ def lift(period=MACHINE["period"]):
     """The reference of the walk, m, one value a point: a cam-like lift of :data:`MACHINE`'s size
     with a dwell (harmonics 0-3)."""
     theta = 2 * np.pi * np.arange(int(period)) / period
-    return MACHINE["lift"] * (0.5 * (1 - np.cos(theta)) + 0.1 * np.sin(3 * theta))
+    return MACHINE["lift"] * (0.5 * (1 - _libm.cos(theta)) + 0.1 * _libm.sin(3 * theta))
 
 
 def repeating_load(period=MACHINE["period"]):
     """The load the machine meets at every point of its cycle (an equation error, m)."""
     theta = 2 * np.pi * np.arange(int(period)) / period
-    return MACHINE["load"] * (np.sin(2 * theta + 0.3) + 0.6 * np.cos(5 * theta))
+    return MACHINE["load"] * (_libm.sin(2 * theta + 0.3) + 0.6 * _libm.cos(5 * theta))
 
 
 class ExampleMachine:
@@ -358,7 +358,7 @@ def period_rms(reference, y):
     """The RMS error of each period of a run, ``reference - y`` (m): an array, one a period."""
     reference = np.asarray(reference, dtype=float)
     e = reference - np.asarray(y, dtype=float).reshape(-1, reference.size)
-    return np.sqrt(np.mean(e ** 2, axis=1))
+    return np.sqrt(np.mean(np.square(e), axis=1))
 
 
 def nonrepeatable_rms(reference, y):
@@ -367,7 +367,7 @@ def nonrepeatable_rms(reference, y):
     learns from period to period cannot go below)."""
     reference = np.asarray(reference, dtype=float)
     e = reference - np.asarray(y, dtype=float).reshape(-1, reference.size)
-    return float(np.sqrt(np.mean((e - e.mean(axis=0)) ** 2)))
+    return float(np.sqrt(np.mean(np.square(e - e.mean(axis=0)))))
 
 
 def with_orders(true, na, nb):
@@ -391,4 +391,4 @@ def band_split(error, harmonics):
     low = spectrum.copy()
     low[int(harmonics) + 1:] = 0
     inside = np.fft.irfft(low, n=e.size)
-    return float(np.sqrt(np.mean(inside ** 2))), float(np.sqrt(np.mean((e - inside) ** 2)))
+    return float(np.sqrt(np.mean(np.square(inside)))), float(np.sqrt(np.mean(np.square(e - inside))))

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _libm
 from ..files.csv_tables import DATA_DIR, read_table
 
 N_DEFAULT = 200
@@ -67,7 +68,7 @@ def reference(peak=11.4e-3, N=N_DEFAULT, width=120, nose=NOSE):
     phase = (j - (nose - width / 2)) % N          # 0 at the start of the rise, wraps around
     lobe = phase < width
     r = np.zeros(int(N))
-    r[lobe] = peak * np.sin(np.pi * phase[lobe] / width) ** 4
+    r[lobe] = peak * _libm.ipow(_libm.sin(np.pi * phase[lobe] / width), 4)
     return r
 
 
@@ -75,7 +76,7 @@ def derivatives(r, sample_time=0.5e-3):
     """Velocity and acceleration of a periodic profile by central differences (m/s, m/s²)."""
     r = np.asarray(r, float)
     v = (np.roll(r, -1) - np.roll(r, 1)) / (2 * sample_time)
-    a = (np.roll(r, -1) - 2 * r + np.roll(r, 1)) / sample_time ** 2
+    a = (np.roll(r, -1) - 2 * r + np.roll(r, 1)) / (sample_time * sample_time)
     return v, a
 
 

@@ -44,6 +44,7 @@ import math
 import numpy as np
 
 from .._jit import jit
+from .._libm import tanh1
 
 N_STATES = 8
 STATE_NAMES = ("i_n", "theta", "dtheta", "x_s", "p_A", "p_B", "v", "x")
@@ -90,14 +91,14 @@ def pack(params):
 @jit
 def smooth_sqrt(dp, delta):
     """Regularised orifice law r(dp) = dp (dp^2 + delta^2)^(-1/4)."""
-    return dp * (dp * dp + delta * delta) ** -0.25
+    return dp / math.sqrt(math.sqrt(dp * dp + delta * delta))
 
 
 @jit
 def smooth_sqrt_slope(dp, delta):
     """dr/d(dp) = (dp^2/2 + delta^2) (dp^2 + delta^2)^(-5/4)."""
     q = dp * dp + delta * delta
-    return (0.5 * dp * dp + delta * delta) * q ** -1.25
+    return (0.5 * dp * dp + delta * delta) / (q * math.sqrt(math.sqrt(q)))
 
 
 @jit
@@ -150,7 +151,7 @@ def derivatives(s, v3m, p_s, p, ds):
         ds[4] = 0.0
     if p_b <= p[P_CAV] and ds[5] < 0.0:
         ds[5] = 0.0
-    force = area * (p_a - p_b) - p[P_B] * v - p[P_FC] * math.tanh(v / p[P_VC])
+    force = area * (p_a - p_b) - p[P_B] * v - p[P_FC] * tanh1(v / p[P_VC])
     ds[6] = force / p[P_M]
     ds[7] = v
 
@@ -226,7 +227,8 @@ def jacobian(s, v3m, p_s, p):
         jac[5, :] = 0.0
         b_ps[5] = 0.0
     mass = p[P_M]
-    sech2 = 1.0 - math.tanh(v / p[P_VC]) ** 2
+    friction = tanh1(v / p[P_VC])
+    sech2 = 1.0 - friction * friction
     jac[6, 4] = area / mass
     jac[6, 5] = -area / mass
     jac[6, 6] = (-p[P_B] - p[P_FC] * sech2 / p[P_VC]) / mass

@@ -25,6 +25,7 @@ import control
 import numpy as np
 from scipy.linalg import matrix_balance
 
+from .. import _libm
 from . import hydraulics
 # HINF_WEIGHTS is read here by chapter 2.
 from .inner_controllers import HINF_WEIGHTS, design_key, stored_controller  # noqa: F401
@@ -195,7 +196,7 @@ def frequency_response(sys, f_hz):
     bal = balanced(sys)
     a_bal, b_bal, c_bal, d = (np.asarray(m, dtype=float) for m in (bal.A, bal.B, bal.C, bal.D))
     if sys.dt:
-        points = np.exp(2j * np.pi * f * sys.dt)
+        points = _libm.unit_circle(2 * np.pi * f * sys.dt)
     else:
         points = 2j * np.pi * f
     eye = np.eye(a_bal.shape[0])
@@ -222,29 +223,29 @@ def loop_margins(params=None, weights=None, f_hz=None):
     loop = frequency_response(g_d, f) * frequency_response(k_d, f)
     sens = 1.0 / (1.0 + loop)
     comp = loop * sens
-    mag = np.abs(comp)
+    mag = _libm.cabs(comp)
     below = np.nonzero(mag < mag[0] / np.sqrt(2.0))[0]
     bandwidth = float(f[below[0]]) if below.size else float("nan")
-    cross = np.nonzero(np.diff(np.sign(np.abs(loop) - 1.0)))[0]
+    cross = np.nonzero(np.diff(np.sign(_libm.cabs(loop) - 1.0)))[0]
     phase_cross = [i for i in np.nonzero(np.diff(np.sign(loop.imag)))[0] if loop[i].real < 0]
     if phase_cross:
-        worst = min(phase_cross, key=lambda i: 1.0 / abs(loop[i]))
-        gain_margin, phase_f = -20 * np.log10(abs(loop[worst])), f[worst]
+        worst = min(phase_cross, key=lambda i: 1.0 / _libm.cabs(loop[i]))
+        gain_margin, phase_f = -20 * _libm.log10(_libm.cabs(loop[worst])), f[worst]
     else:
         gain_margin, phase_f = float("inf"), float("nan")
     if cross.size:
         i = cross[0]
         crossover = f[i]
-        phase_margin = 180.0 - abs(np.degrees(np.angle(loop[i])))
+        phase_margin = 180.0 - abs(np.degrees(_libm.angle(loop[i])))
     else:
         crossover, phase_margin = float("nan"), float("inf")
     closed = control.feedback(g_d * k_d, 1)
-    peak = int(np.argmax(np.abs(sens)))
+    peak = int(np.argmax(_libm.cabs(sens)))
     return {"gamma": float(gamma), "bandwidth_hz": bandwidth, "crossover_hz": float(crossover),
             "phase_margin_deg": float(phase_margin), "gain_margin_db": float(gain_margin),
-            "phase_crossover_hz": float(phase_f), "sensitivity_peak": float(np.abs(sens[peak])),
+            "phase_crossover_hz": float(phase_f), "sensitivity_peak": float(_libm.cabs(sens[peak])),
             "sensitivity_peak_hz": float(f[peak]), "complementary_peak": float(mag.max()),
-            "spectral_radius": float(np.max(np.abs(np.linalg.eigvals(closed.A))))}
+            "spectral_radius": float(np.max(_libm.cabs(np.linalg.eigvals(closed.A))))}
 
 
 def delay_of(sys_d, tol=1e-12):

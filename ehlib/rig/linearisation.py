@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _libm
 from . import hydraulics
 from .params import resolve_parameters
 from .simulator import inner_controller, simulate
@@ -84,7 +85,7 @@ class LinearisedLoop:
         M = np.eye(self.A.shape[1])
         for A in self.A:
             M = A @ M
-        return float(np.max(np.abs(np.linalg.eigvals(M))))
+        return float(np.max(_libm.cabs(np.linalg.eigvals(M))))
 
 
 def _step_jacobian(s, v3m, p_s, p, h, n_sub):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .. import _libm
 from .hydraulics import STATE_NAMES
 from .inner_loop import linearize_along, load_pressure_gain
 
@@ -43,15 +44,16 @@ def participation(sys, state_names=STATE_NAMES):
                          f"got A of shape {a.shape}")
     poles, right = np.linalg.eig(a)
     left = np.linalg.inv(right)
-    share = np.abs(right * left.T)
+    share = _libm.cabs(right * left.T)
     share = share / share.sum(axis=0, keepdims=True)
     rows = []
-    for k in np.argsort(np.abs(poles)):
-        if poles[k].imag < -1e-9 * max(1.0, abs(poles[k])):
+    for k in np.argsort(_libm.cabs(poles), kind="stable"):
+        if poles[k].imag < -1e-9 * max(1.0, _libm.cabs(poles[k])):
             continue                                  # the conjugate of a pair listed once
         s = complex(poles[k])
-        row = {"pole": s, "frequency_hz": abs(s) / (2 * np.pi),
-               "damping": -s.real / abs(s) if abs(s) > 0 else 1.0}
+        size = _libm.cabs(s)
+        row = {"pole": s, "frequency_hz": size / (2 * np.pi),
+               "damping": -s.real / size if size > 0 else 1.0}
         row.update(dict(zip(state_names, share[:, k])))
         rows.append(row)
     return pd.DataFrame(rows)
@@ -70,7 +72,7 @@ def named_poles(sys, groups=None, state_names=STATE_NAMES):
     weights = pd.DataFrame({name: table[list(states)].sum(axis=1)
                             for name, states in groups.items()})
     table["mode"] = weights.idxmax(axis=1)
-    table["oscillatory"] = [abs(s.imag) > 1e-9 * max(1.0, abs(s)) for s in table["pole"]]
+    table["oscillatory"] = [abs(s.imag) > 1e-9 * max(1.0, _libm.cabs(s)) for s in table["pole"]]
     if {"p_A", "p_B"} <= set(state_names):
         # a real pole shared equally by the two chamber pressures is their common mode (the
         # sum p_A + p_B), which moves no piston: not the oil column's resonance

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import hydraulics
+from .. import _libm
 from .._jit import jit
 from .hydraulics import rk4_step
 from .inner_controllers import stored_controller
@@ -221,13 +222,13 @@ class Rig:
     def _supply(self, n):
         pr = self._params
         ts = pr["sample_time"]
-        phi = math.exp(-ts / pr["pressure_drift_time"])
+        phi = _libm.exp(-ts / pr["pressure_drift_time"])
         shocks = self._rng.standard_normal(n) * pr["pressure_drift_rms"] * math.sqrt(1 - phi * phi)
         # d(k) = phi d(k-1) + shock(k), continuing from the last value (an AR(1) filter)
         drift = _ar1(shocks, phi, self._drift)
         self._drift = float(drift[-1])
         t = (self._k_total + np.arange(n)) * ts
-        ripple = pr["pressure_ripple"] * np.sin(2 * math.pi * pr["pressure_ripple_frequency"] * t
+        ripple = pr["pressure_ripple"] * _libm.sin(2 * math.pi * pr["pressure_ripple_frequency"] * t
                                                 + self._ripple_phase)
         return pr["supply_pressure"] * (1.0 + drift + ripple)
 

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from .. import _libm
 from . import cam, inner_loop
 from .modes import named_poles
 from .params import load_rig_parameters, rig_variants, variant_overrides
@@ -51,7 +52,7 @@ def hydraulic_frequency(params):
     """
     area = params["piston_area"]
     v_total = 2.0 * (params["dead_volume"] + area * params["half_stroke"])
-    return math.sqrt(4.0 * params["bulk_modulus"] * area ** 2 / (v_total * params["moving_mass"]))
+    return math.sqrt(4.0 * params["bulk_modulus"] * area * area / (v_total * params["moving_mass"]))
 
 
 def velocity_constant(params):
@@ -94,7 +95,7 @@ def cam_demand(params, peak=CAM_PEAK):
     v, a = cam.derivatives(r, params["sample_time"])
     area, ps = params["piston_area"], params["supply_pressure"]
     p_load = (params["moving_mass"] * a + params["viscous_friction"] * v
-              + params["coulomb_friction"] * np.tanh(v / params["coulomb_velocity"])) / area
+              + params["coulomb_friction"] * _libm.tanh(v / params["coulomb_velocity"])) / area
     drop = np.maximum(ps - params["tank_pressure"] - p_load * np.sign(v), 1e3)
     spool = area * np.abs(v) / params["valve_rated_flow"] * np.sqrt(params["valve_rated_drop"]
                                                                     / drop)
@@ -161,8 +162,8 @@ def linear_facts(name, seed=0):
     response = inner_loop.frequency_response(
         inner_loop.inner_plant(params),
         [h / (cam.N_DEFAULT * params["sample_time"]) for h in HARMONICS])
-    facts["po_harmonics"] = [float(x) for x in np.abs(response)]
-    facts["po_phase_deg"] = [float(x) for x in np.degrees(np.unwrap(np.angle(response)))]
+    facts["po_harmonics"] = [float(x) for x in _libm.cabs(response)]
+    facts["po_phase_deg"] = [float(x) for x in np.degrees(np.unwrap(_libm.angle(response)))]
     for key, value in cam_demand(params).items():
         facts["cam_" + key] = value
     run = physics_run(cam.reference(CAM_PEAK), params, seed)
