@@ -12,6 +12,9 @@ dependencies:
   - matplotlib>=3.7
   - pandas>=2.0
   - numba>=0.58
+  - dask>=2024.1
+  - distributed>=2024.1
+  - tqdm>=4.60
   - jupyter>=1.0
   - ipykernel>=6.0
   - jupyter-book>=1.0.4,<2
@@ -20,4 +23,5 @@ dependencies:
   - beautifulsoup4>=4.10
   - hypothesis>=6.0
   - playwright>=1.40
+  - import-linter>=2.0
   - pip

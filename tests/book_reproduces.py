@@ -1,11 +1,12 @@
 """The book reproduces: every notebook, executed afresh, claims what its committed outputs claim.
 
 Run by ``make numbers`` (part of ``make test``): each notebook is re-executed under two
-floating-point configurations (:func:`tests.reexecute.configurations`: the machine's own BLAS
-kernels and another set), all notebooks side by side, and compared claim by claim with the
-committed notebook (:func:`tests.claims.compare`: glued numbers and checked outputs at the
-precision the book shows them, words exactly). Not collected by the unit tests (its name does not
-start with ``test_``).
+floating-point configurations (:func:`tests.reexecute.configurations`: the machine's own, and
+the rounding perturbation with another set of BLAS kernels), all notebooks side by side, and
+compared claim by claim with the committed notebook (:func:`tests.claims.compare`: glued
+numbers and checked outputs at the precision the book shows them, words exactly; under the
+perturbation, the claims of the cells tagged ``draw`` at the seeds' spread). Not collected by
+the unit tests (its name does not start with ``test_``).
 """
 import json
 import os
@@ -63,8 +64,12 @@ def test_the_notebook_reproduces_its_committed_claims(executed, shown, stem, con
     fresh, seconds, error = executed[(config, stem)]
     assert error is None, f"{stem} failed to execute under {config}:\n{error}"
     committed = json.loads(PATHS[stem].read_text())
-    problems, compared = claims.compare(stem, committed, fresh, shown)
-    print(f"{stem} under {config}: {compared} claims compared, {seconds:.0f} s")
+    spreads = claims.load_spreads() if reexecute.is_perturbed(config) else None
+    stats = {}
+    problems, compared = claims.compare(stem, committed, fresh, shown, spreads=spreads,
+                                        stats=stats)
+    print(f"{stem} under {config}: {compared} claims compared ({stats['draws']} of them one "
+          f"draw's; the words of {stats['draw_words_changed']} draws moved), {seconds:.0f} s")
     assert compared > 0, f"{stem}: nothing to compare"
     assert not problems, (f"{stem} under {config} ({CONFIGS[config]}): {len(problems)} of "
                           f"{compared} claims differ from the committed notebook:\n  "

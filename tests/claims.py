@@ -19,11 +19,22 @@ This replaces nbval's comparison, which matches output text exactly (its sanitiz
 expressions: they cannot say "within 0.1 µm"), so that a full-precision float recorded by glue
 failed on every other CPU. The notebooks are re-executed with nbclient (:mod:`tests.reexecute`),
 several at a time.
+
+**Findings and draws** (issue 38). Under the rounding perturbation (``EHLIB_ROUNDING=perturbed``,
+the second configuration of :mod:`tests.reexecute`) a run of the rig is another draw of its
+noise: a seed's numbers move as another seed's would. The claims of a cell tagged ``draw`` (seed
+0's Table 1, its figures' numbers: the page labels them as one draw) are then compared at the
+spread the seeds show, ``tests/draw_spreads.csv`` (one row a quantity, by a pattern of its glued
+name or its table column, with the seed study's column it is the spread of: a test checks it
+against that study), and their words (which way one draw's decision fell) are not compared but
+counted. Every other claim is a *finding* (a verdict, a median or a range over seeds, a count of
+seeds) and must not move beyond its shown precision under either configuration.
 """
 from __future__ import annotations
 
 import ast
 import csv
+import fnmatch
 import math
 import pathlib
 import re
@@ -31,8 +42,11 @@ from dataclasses import dataclass
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TOLERANCE_FILE = pathlib.Path(__file__).with_name("tolerances.csv")
+SPREAD_FILE = pathlib.Path(__file__).with_name("draw_spreads.csv")
 GLUE_MIME = "application/papermill.record/text/plain"
 CHECK_TAG = "nbval-check-output"
+#: The tag of a cell whose claims are one draw of the rig's noise (seed 0's numbers).
+DRAW_TAG = "draw"
 #: The relative part of the default tolerance: the spread of a well-conditioned result over BLAS
 #: kernels is far below it (see the reproduction notes, "Computational environment").
 RELATIVE = 2e-3
@@ -71,6 +85,53 @@ def load_tolerances(path=TOLERANCE_FILE):
                 raise ValueError(f"{path}: {tol.notebook}, {tol.quantity} is named twice")
             out[(tol.notebook, tol.quantity)] = tol
     return out
+
+
+@dataclass(frozen=True)
+class Spread:
+    """How far one draw's quantity moves from seed to seed: under the rounding perturbation a
+    draw agrees when within ``absolute`` (in the unit shown) + ``relative`` of its size of the
+    committed one. ``source`` names the seed study's figure it is the spread of
+    (``file: query: column``), ``reason`` what the quantity is."""
+
+    notebook: str
+    quantity: str
+    absolute: float
+    relative: float
+    source: str
+    reason: str
+
+    def matches(self, notebook, quantity):
+        return (self.notebook in ("*", notebook)) and fnmatch.fnmatchcase(quantity, self.quantity)
+
+
+def load_spreads(path=SPREAD_FILE):
+    """The rows of ``tests/draw_spreads.csv``, in order (the first that matches a quantity wins)."""
+    out = []
+    with pathlib.Path(path).open(newline="") as handle:
+        for row in csv.DictReader(handle):
+            if not row["reason"].strip() or not row["source"].strip():
+                raise ValueError(f"{path}: {row['quantity']} needs its source and reason")
+            out.append(Spread(row["notebook"], row["quantity"], float(row["absolute"] or 0),
+                              float(row["relative"] or 0), row["source"], row["reason"]))
+    return out
+
+
+def draws(nb):
+    """What of a notebook (an nbformat dict) is one draw: ``(names, cells)``, the glued names of
+    the cells tagged ``draw`` and, for each checked cell in order, whether it is tagged so."""
+    names, cells = set(), []
+    for cell in nb["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        tags = cell.get("metadata", {}).get("tags", [])
+        drawn = DRAW_TAG in tags
+        if drawn:
+            names |= {o.get("metadata", {}).get("scrapbook", {}).get("name")
+                      for o in cell.get("outputs", []) if GLUE_MIME in o.get("data", {})}
+        if CHECK_TAG in tags:
+            cells.append(drawn)
+    return names - {None}, cells
 
 
 def _decimals(text):
@@ -198,14 +259,94 @@ def claims(nb):
 
 
 class Comparison:
-    """Compares claims of one notebook, collecting every disagreement as a line of text."""
+    """Compares claims of one notebook, collecting every disagreement as a line of text.
 
-    def __init__(self, notebook, decimals=None, tolerances=None):
+    ``spreads`` (:func:`load_spreads`) given: the comparison of a run under the rounding
+    perturbation, in which the ``draw_*`` methods compare one draw's claims at the seeds' spread
+    and count, in ``draw_words_changed``, the words that moved."""
+
+    def __init__(self, notebook, decimals=None, tolerances=None, spreads=None):
         self.notebook = notebook
         self.decimals = decimals or {}
         self.tolerances = tolerances if tolerances is not None else load_tolerances()
+        self.spreads = spreads
         self.problems = []
         self.compared = 0
+        self.draws_compared = 0
+        self.draw_words_changed = 0
+
+    def spread(self, quantity):
+        for row in self.spreads or ():
+            if row.matches(self.notebook, quantity):
+                return row
+        return None
+
+    def draw_number(self, quantity, old_text, new_text, label=None):
+        """One draw's number: within the seeds' spread of ``quantity`` (``tests/draw_spreads.csv``)."""
+        self.compared += 1
+        self.draws_compared += 1
+        old, new = float(old_text), float(new_text)
+        if math.isnan(old) and math.isnan(new):
+            return
+        row = self.spread(quantity)
+        if row is None:
+            self.problems.append(f"{label or quantity}: one draw, and tests/draw_spreads.csv has "
+                                 f"no spread for it ({new_text} against the committed {old_text})")
+            return
+        tol = self.tolerance(quantity, old_text, old) + row.absolute + row.relative * abs(old)
+        if not (abs(new - old) <= tol):
+            self.problems.append(f"{label or quantity}: one draw, {new_text} against the "
+                                 f"committed {old_text}: beyond the seeds' spread (tolerance "
+                                 f"{tol:.3g}; {row.source})")
+
+    def draw_text(self, quantity, old, new, label=None):
+        """One draw's words are not compared (which way one draw fell is not a finding; counted
+        in ``draw_words_changed``); its numbers at the seeds' spread."""
+        old_parts, new_parts = _NUMBER.split(old), _NUMBER.split(new)
+        if [" ".join(p.split()) for p in old_parts] != [" ".join(p.split()) for p in new_parts]:
+            self.compared += 1
+            self.draws_compared += 1
+            self.draw_words_changed += 1
+            return
+        for a, b in zip(_NUMBER.findall(old), _NUMBER.findall(new)):
+            self.draw_number(quantity, a, b, label)
+
+    def draw_glued(self, name, old, new):
+        if new is None:
+            self.problems.append(f"{name}: glued in the committed notebook, not by the fresh run")
+            return
+        try:
+            old_v, new_v = ast.literal_eval(old), ast.literal_eval(new)
+        except (ValueError, SyntaxError):
+            old_v, new_v = old, new
+        if isinstance(old_v, bool) or isinstance(new_v, bool):
+            self.draws_compared += 1
+            self.draw_words_changed += old_v is not new_v
+        elif isinstance(old_v, (int, float)) and isinstance(new_v, (int, float)):
+            self.draw_number(name, repr(old_v), repr(new_v))
+        else:
+            self.draw_text(name, str(old_v), str(new_v))
+
+    def draw_table(self, label, old_rows, new_rows):
+        """One draw's table: its shape, headers and row labels as they are; its cells at the
+        seeds' spread of their column."""
+        if len(old_rows) != len(new_rows) or any(len(a) != len(b)
+                                                 for a, b in zip(old_rows, new_rows)):
+            self.problems.append(f"{label}: the table's shape changed")
+            return
+        header = old_rows[0]
+        for r, (old_row, new_row) in enumerate(zip(old_rows, new_rows)):
+            for c, (a, b) in enumerate(zip(old_row, new_row)):
+                column = header[c] if r and c < len(header) else "header"
+                where = f"{label}, {old_row[0]} / {column}"
+                if r == 0 or c == 0:
+                    self.compared += 1
+                    if " ".join(a.split()) != " ".join(b.split()):
+                        self.problems.append(f"{where}: label {b!r} against the committed {a!r}")
+                elif _NUMBER.fullmatch(a.strip()) and _NUMBER.fullmatch(b.strip()):
+                    self.draw_number(column, a.strip(), b.strip(), where)
+                else:
+                    self.draw_text(column, a, b, where)
 
     def tolerance(self, quantity, committed_text, value):
         tol = self.tolerances.get((self.notebook, quantity)) or self.tolerances.get(("*", quantity))
@@ -287,18 +428,27 @@ class Comparison:
                     self.text(column, a, b, where)
 
 
-def compare(notebook, committed, fresh, decimals=None, tolerances=None):
+def compare(notebook, committed, fresh, decimals=None, tolerances=None, spreads=None,
+            stats=None):
     """Disagreements (a list of lines; empty: it reproduces) and the count of numbers compared.
 
     ``committed`` and ``fresh`` are nbformat dicts of the same notebook, ``notebook`` its stem.
+    ``spreads`` given (:func:`load_spreads`): ``fresh`` ran under the rounding perturbation, and
+    the claims of the committed notebook's ``draw`` cells are compared as one draw's (module
+    docstring). ``stats``, a dict, receives ``draws`` (draw claims compared) and
+    ``draw_words_changed``.
     """
     shown = printed_decimals(committed, notebook)
     shown.update(decimals or {})
-    cmp = Comparison(notebook, shown, tolerances)
+    cmp = Comparison(notebook, shown, tolerances, spreads)
     old_glue, old_out = claims(committed)
     new_glue, new_out = claims(fresh)
+    drawn_names, drawn_cells = draws(committed) if spreads is not None else (set(), [])
     for name, old in old_glue.items():
-        cmp.glued(name, old, new_glue.get(name))
+        if name in drawn_names:
+            cmp.draw_glued(name, old, new_glue.get(name))
+        else:
+            cmp.glued(name, old, new_glue.get(name))
     for name in sorted(set(new_glue) - set(old_glue)):
         cmp.problems.append(f"{name}: glued by the fresh run, not in the committed notebook")
     if len(old_out) != len(new_out):
@@ -309,11 +459,14 @@ def compare(notebook, committed, fresh, decimals=None, tolerances=None):
             cmp.problems.append(f"{label}: its outputs changed kind "
                                 f"({[k for k, _ in new_cell]} against {[k for k, _ in old_cell]})")
             continue
+        drawn = i < len(drawn_cells) and drawn_cells[i]
         for (kind, old), (_, new) in zip(old_cell, new_cell):
             if kind == "table":
-                cmp.table(label, old, new)
+                (cmp.draw_table if drawn else cmp.table)(label, old, new)
             else:
-                cmp.text(label, old, new)
+                (cmp.draw_text if drawn else cmp.text)(label, old, new)
+    if stats is not None:
+        stats.update(draws=cmp.draws_compared, draw_words_changed=cmp.draw_words_changed)
     return cmp.problems, cmp.compared
 
 

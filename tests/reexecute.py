@@ -1,10 +1,12 @@
 """Re-execute the book's notebooks, several at a time, under chosen floating-point configurations.
 
-A *configuration* is a set of environment variables for the kernel that decide how the BLAS
-computes: ``OPENBLAS_CORETYPE`` picks OpenBLAS's kernels (by default it picks them for the CPU,
-which is why a result can differ from one machine to the next in its last digits), and the
-number of BLAS threads. :func:`configurations` gives the one a developer's machine uses and a
-second one, so that ``make test`` sees what another CPU would see without another machine.
+A *configuration* is a set of environment variables for the kernel that decide how the
+floating-point results round: ``OPENBLAS_CORETYPE`` picks OpenBLAS's kernels (by default it picks
+them for the CPU, which is why a result can differ from one machine to the next in its last
+digits), the number of BLAS threads, and ``EHLIB_ROUNDING=perturbed``, which moves every result
+of ehlib's elementary functions by one ulp on a fixed pattern (:mod:`ehlib._libm`: another C
+library or another CPU). :func:`configurations` gives the one a developer's machine uses and a
+second one, so that ``make test`` sees what another machine would see without one.
 
 Each notebook runs in its own kernel (nbclient), one notebook per worker process; the executed
 copies are written to ``_build/reexecuted/<configuration>/`` for inspection.
@@ -22,31 +24,43 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb")) + sorted((ROOT / "book"
 OUT = ROOT / "_build" / "reexecuted"
 #: One BLAS thread per kernel: the notebooks run side by side, one per core.
 THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: The name of the second configuration starts so: the rounding perturbation.
+PERTURBED = "perturbed"
+
+
+def is_perturbed(config):
+    """Whether the configuration named ``config`` is the rounding perturbation."""
+    return config.startswith(PERTURBED)
 
 
 def configurations(environ=None):
     """``name -> environment`` of the two floating-point configurations ``make test`` checks.
 
     The first is the machine's own (``OPENBLAS_CORETYPE`` as set, or OpenBLAS's choice for the
-    CPU). The second forces other kernels: ``Prescott`` (SSE3, which every x86-64 CPU runs), or
-    ``Nehalem`` when the first already is Prescott. OpenBLAS has no such switch on other
-    architectures; there the second configuration changes the number of BLAS threads instead
-    (two, against one), which changes how some LAPACK routines block their sums.
+    CPU; ``EHLIB_ROUNDING`` exact). The second is the rounding perturbation
+    (``EHLIB_ROUNDING=perturbed``) with other BLAS kernels forced: ``Prescott`` (SSE3, which
+    every x86-64 CPU runs), or ``Nehalem`` when the first already is Prescott. OpenBLAS has no
+    such switch on other architectures; there the second configuration changes the number of
+    BLAS threads instead (two, against one), which changes how some LAPACK routines block their
+    sums. Under the second a seed's numbers are another draw of the rig's noise
+    (:mod:`tests.claims`: the book's findings must not move, its draws stay within their spread).
     ``EHLIB_FP_CONFIGS=own`` checks the first only.
     """
     environ = os.environ if environ is None else environ
     own = environ.get("OPENBLAS_CORETYPE", "")
-    first = dict(THREADS)
+    first = dict(THREADS, EHLIB_ROUNDING="exact")
     if own:
         first["OPENBLAS_CORETYPE"] = own
     configs = {f"own-{own or 'cpu'}": first}
     if environ.get("EHLIB_FP_CONFIGS", "both") == "own":
         return configs
+    perturbed = dict(THREADS, EHLIB_ROUNDING="perturbed")
     if platform.machine().lower() in ("x86_64", "amd64"):
         other = "Nehalem" if own.lower() == "prescott" else "Prescott"
-        configs[f"forced-{other}"] = dict(THREADS, OPENBLAS_CORETYPE=other)
+        configs[f"{PERTURBED}-{other}"] = dict(perturbed, OPENBLAS_CORETYPE=other)
     else:
-        configs["threads-2"] = dict(THREADS, OPENBLAS_NUM_THREADS="2", OMP_NUM_THREADS="2")
+        configs[f"{PERTURBED}-threads-2"] = dict(perturbed, OPENBLAS_NUM_THREADS="2",
+                                                 OMP_NUM_THREADS="2")
     return configs
 
 

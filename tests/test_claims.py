@@ -165,3 +165,64 @@ def test_the_second_configuration_differs_from_the_first(monkeypatch, environ, m
     assert second.items() <= configs[1].items()
     assert environ.get("OPENBLAS_CORETYPE") == configs[0].get("OPENBLAS_CORETYPE")
     assert len(reexecute.configurations(dict(environ, EHLIB_FP_CONFIGS="own"))) == 1
+
+
+# --- findings and draws under the rounding perturbation (issue 38) --------------------------
+
+def drawn(nb):
+    """``nb`` with its one cell tagged as one draw."""
+    nb["cells"][0]["metadata"]["tags"].append(claims.DRAW_TAG)
+    return nb
+
+
+SPREADS = [claims.Spread("nb", "*_rms", 0.0, 0.3, "seed_study.csv: stage == 'nominal': "
+                                                  "rms_error_um", "an RMS error")]
+
+
+def perturbed_problems(old, new, spreads=SPREADS, stats=None):
+    found, _ = claims.compare("nb", old, new, {}, {}, spreads=spreads, stats=stats)
+    return found
+
+
+def test_one_draws_number_agrees_within_the_seeds_spread_and_no_further():
+    old = drawn(notebook(glue=[("it1_rms", "57.0")]))
+    assert not perturbed_problems(old, drawn(notebook(glue=[("it1_rms", "70.0")])))
+    assert perturbed_problems(old, drawn(notebook(glue=[("it1_rms", "80.0")])))
+    # under the machine's own rounding the same draw is compared at its shown precision
+    assert problems(old, drawn(notebook(glue=[("it1_rms", "70.0")])))
+
+
+def test_a_finding_must_not_move_under_the_perturbation():
+    old = notebook(glue=[("median_rms", "57.0")])
+    assert perturbed_problems(old, notebook(glue=[("median_rms", "58.5")]))
+
+
+def test_a_draw_without_its_spread_is_a_problem_and_its_words_are_counted_not_compared():
+    old = drawn(notebook(glue=[("it1_max", "160.0"), ("said", "'was accepted'")]))
+    new = drawn(notebook(glue=[("it1_max", "161.0"), ("said", "'was not accepted'")]))
+    stats = {}
+    found = perturbed_problems(old, new, stats=stats)
+    assert len(found) == 1 and "no spread" in found[0], found
+    assert stats == {"draws": 2, "draw_words_changed": 1}
+
+
+def test_a_draws_table_keeps_its_labels_and_compares_its_cells_at_the_spread():
+    table = [["", "it1_rms"], ["seed 0", "57"]]
+    old = drawn(notebook(table=table))
+    assert not perturbed_problems(old, drawn(notebook(table=[["", "it1_rms"], ["seed 0", "66"]])))
+    assert perturbed_problems(old, drawn(notebook(table=[["", "it1_rms"], ["seed 1", "57"]])))
+
+
+def test_every_draw_spread_covers_the_spread_of_its_source_over_the_seeds():
+    """The spreads are the seeds', not tuned to one perturbed run: each row names the study
+    figure it is the spread of (``file: query: column``), and its relative tolerance must cover
+    half the range of that figure over the seeds, relative to its median."""
+    for row in claims.load_spreads():
+        path, query, column = (p.strip() for p in row.source.split(":", 2))
+        table = pd.read_csv(ROOT / "data" / path, keep_default_na=False, na_values=[""])
+        values = (table.query(query) if query else table)[column].dropna()
+        assert len(values) >= 10, (row.quantity, row.source)
+        half_range = (values.max() - values.min()) / 2
+        covered = row.absolute + row.relative * abs(values.median())
+        assert covered >= half_range, (f"{row.notebook}, {row.quantity}: covers {covered:.3g} "
+                                       f"of the seeds' half range {half_range:.3g} ({row.source})")

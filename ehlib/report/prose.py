@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import math
 
+from .._jit import rounding
+
 
 class ClaimNoLongerHolds(AssertionError):
     """A sentence of the book is no longer supported by the numbers it stands beside."""
@@ -41,6 +43,25 @@ def require(condition, sentence):
     if not bool(condition):
         raise ClaimNoLongerHolds(f'the prose says "{sentence}", and the numbers no longer support '
                                  "it: rewrite the sentence or the check")
+
+
+def require_same_draws(condition, sentence):
+    """:func:`require` for a sentence that holds of the studies' own draws: that a chapter's
+    seed 0 *is* the seed study's seed 0, to the digit. Under ``EHLIB_ROUNDING=perturbed``
+    (:mod:`ehlib._libm`) every run is another draw of its seed's noise, the sentence is not
+    about that run, and nothing is checked. Returns whether the check was made.
+
+    >>> from ehlib.report.prose import require_same_draws
+    >>> require_same_draws(True, "seed 0 of this chapter is seed 0 of the seed study")
+    True
+    """
+    if rounding() != "exact":
+        if not isinstance(sentence, str) or not sentence.strip():
+            raise ValueError("sentence: expected the sentence the condition supports, a "
+                             "non-empty str")
+        return False
+    require(condition, sentence)
+    return True
 
 
 def _count_args(k, n):

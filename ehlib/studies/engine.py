@@ -36,7 +36,7 @@ from importlib import metadata
 import numpy as np
 import pandas as pd
 
-from .._jit import source_fingerprint
+from .._jit import rounding, source_fingerprint
 from ..files.csv_tables import DATA_DIR
 from .environment import one_blas_thread, openblas_threads
 
@@ -145,8 +145,10 @@ def code_fingerprint():
     """A short hash of what decides a job's numbers.
 
     Hashes ehlib's source files (:func:`ehlib._jit.source_fingerprint`), the input files it reads (:data:`INPUT_FILES`), the versions of
-    :data:`NUMERIC_PACKAGES` and Python's: the same on every worker of one environment. Rows
-    computed under two fingerprints are never mixed (:func:`outcomes`, the study folders).
+    :data:`NUMERIC_PACKAGES` and Python's, and the rounding of ehlib's elementary functions
+    (``EHLIB_ROUNDING``, :func:`ehlib._jit.rounding`): the same on every worker of one
+    environment. Rows computed under two fingerprints are never mixed (:func:`outcomes`, the
+    study folders), so a perturbed run never resumes an exact one.
 
     Returns
     -------
@@ -159,6 +161,8 @@ def code_fingerprint():
     for name in NUMERIC_PACKAGES:
         digest.update(f"{name}=={metadata.version(name)}\0".encode())
     digest.update(f"python=={platform.python_version()}".encode())
+    if rounding() != "exact":
+        digest.update(f"\0rounding=={rounding()}".encode())
     return digest.hexdigest()[:16]
 
 
