@@ -79,7 +79,7 @@ RECORDS = {"PoorExcitationWarning", "LoopResult", "LiftedStability", "LearningRe
            "Certificate", "LogError", "PeriodWarning", "ModelFileError", "StructureChoice",
            "Validation", "Radius", "ControllerFileError", "Fitted", "Designed", "Learnt",
            "Evaluation", "Decision", "Joined", "RobustRange", "OutlierWarning",
-           "SaturationWarning",
+           "SaturationWarning", "FixedPoint",
            "nan_metrics"}       # nan_metrics takes no argument
 Z = np.zeros(40)
 CTRL = rc.RepetitiveController(MODEL)
@@ -130,6 +130,7 @@ CASES = {
                                "max_cycles"),
     "repetitive.tracking_metrics": (lambda f: rc.tracking_metrics(Z), "error"),
     "repetitive.cycle_multiplier": (lambda f: rc.cycle_multiplier(LTI.B, 0), "N"),
+    "repetitive.q_gain": (lambda f: rc.q_gain([0.0], q_order=-1), "q_order"),
     "lifted.monodromy": (lambda f: lifted.monodromy(MODEL), "controller"),
     "lifted.plant_radius": (lambda f: lifted.plant_radius(LTI), "plant"),
     "lifted.lifted_stability": (lambda f: lifted.lifted_stability(CTRL, n_dominant=0),
@@ -220,6 +221,7 @@ CASES = {
     "csv_tables.read_frame": (lambda f: csv_tables.read_frame(f["missing"]), "path"),
     "harmonics.harmonic_part": (lambda f: harmonics.harmonic_part(Z[:4], 3, 1), "low"),
     "harmonics.band_rms": (lambda f: harmonics.band_rms(Z[:1], 0, 0), "signal"),
+    "harmonics.strongest": (lambda f: harmonics.strongest(Z[:20], 0), "top"),
     "harmonics.band_rms_hz": (lambda f: harmonics.band_rms_hz(Z, -1.0, [(0, 1)]), "sample_time"),
     "evaluation.batch_standard_error": (lambda f: evaluation.batch_standard_error(
         np.zeros((20, 4)), batch=0), "batch"),
@@ -270,6 +272,13 @@ CASES = {
         "amplitude"),
     "ident.markov_delay": (lambda f: ident.markov_delay(Z[:3], Z[:3], Z[:3]), "A, B, C"),
     "ident.integer_cycles": (lambda f: ident.integer_cycles(1), "cycles"),
+    # issues 38 and 39
+    "ident.delay_runner_up": (lambda f: ident.delay_runner_up(Z, Z, -1), "delay"),
+    "repetitive.hold_input": (lambda f: rc.hold_input(lambda k, u: u, Z[:3], Z[:4], 2),
+                              "delta_in"),
+    "lifted.repetitive_operators": (lambda f: lifted.repetitive_operators(MODEL), "controller"),
+    "lifted.repetitive_fixed_point": (lambda f: lifted.repetitive_fixed_point(CTRL, Z[:3]),
+                                      "r_delta"),
 }
 
 

@@ -18,7 +18,8 @@ TABLE1 = ["stage", "max_error_um", "rms_error_um", "spectral_radius", "scaling",
           "candidate_rms_um", "candidate_nonrepeatable_um", "check_max_um", "check_rms_um",
           "validation_spectral_radius", "margin_um", "online",
           "online_validation_radius", "slack_se", "verdict", "order", "window", "scheduling",
-          "criterion_um"]
+          "criterion_um", "runner_up_criterion_um", "runner_up_scaling", "runner_up_rms_um",
+          "delay", "delay_runner_up_se"]
 
 
 @pytest.fixture(scope="module")

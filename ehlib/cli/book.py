@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import argparse
 import pathlib
+import sys
 import time
 
 from ..core.nominal import Nominal
-from ..experiments.designs import DEFAULT, DESIGNS
+from ..experiments.designs import DEFAULT, DESIGNS, parse_settings, settings_text
 from ..files.model_files import save_model
 from ..files.nominal_files import read_nominal
 from ..rig.params import DEFAULT_VARIANT, rig_variants, variant_table
@@ -58,9 +59,15 @@ def parser(name):
         p.add_argument("--iterations", type=int, default=2, help="number of iterations K")
         p.add_argument("--design", default=DEFAULT, choices=list(DESIGNS),
                        help="the design of each iteration (default: %(default)s); see `designs`")
-        p.add_argument("--unguarded", action="store_true",
-                       help="accept every result that ran, better or not (default: only results "
-                            "that beat the nominal by more than the noise)")
+        p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                       help="change one setting of the design (repeatable), e.g. --set nb=4 "
+                            "--set scalings=0.1,0.25,0.5; a wrong name or value lists them all")
+        p.add_argument("--no-gate", action="store_true",
+                       help="the paper's procedure as written: every scaling run and the best "
+                            "result kept, better or not, the next iteration about it (default: "
+                            "our gates, a result kept only if it beats the nominal measured "
+                            "afresh by more than the noise, and a scaling whose offline "
+                            "simulation did not converge not run); the same as --set gate=none")
     return p
 
 
@@ -91,6 +98,12 @@ def _baseline(args):
 
 
 def _reproduce(args):
+    try:
+        overrides = parse_settings(args.set + (["gate=none"] if args.no_gate else []),
+                                   args.design)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     import matplotlib                                 # the figures, loaded to draw them
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -102,11 +115,12 @@ def _reproduce(args):
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    print(f"reproduce: rig {args.rig}, design {args.design}, seed {args.seed}, "
-          f"{args.iterations} iterations", flush=True)
+    changed = " ".join(f"--set {s}" for s in settings_text(overrides))
+    print(f"reproduce: rig {args.rig}, design {args.design}{' ' + changed if changed else ''}, "
+          f"seed {args.seed}, {args.iterations} iterations", flush=True)
     rep = reproduce(seed=args.seed, iterations=args.iterations, design=args.design,
-                    guard=not args.unguarded, progress=lambda line: print("  " + line, flush=True),
-                    variant=args.rig)
+                    progress=lambda line: print("  " + line, flush=True), variant=args.rig,
+                    **overrides)
     table = rep.table1()
     table.round(3).to_csv(out / "table1.csv", index=False)
     rep.inputs_table().to_csv(out / "inputs.csv", index=False, float_format="%.9g")

@@ -24,8 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _libm
 from .checks import integer
 from .ident import PeriodicARXModel
+from .learning import lifted_operator
 from .repetitive import RepetitiveController
 
 
@@ -174,7 +176,7 @@ def plant_radius(plant):
     for j in range(plant.period):
         step[0, :] = -plant.A[j, 1:]
         phi = step @ phi
-    return float(np.max(np.abs(np.linalg.eigvals(phi))))
+    return float(np.max(_libm.cabs(np.linalg.eigvals(phi))))
 
 
 def lifted_stability(controller, plant=None, n_dominant=6):
@@ -225,8 +227,8 @@ def lifted_stability(controller, plant=None, n_dominant=6):
     n_dominant = integer("n_dominant", n_dominant, low=1)
     X = monodromy(controller, plant)
     eig = np.linalg.eigvals(X)
-    order = np.argsort(-np.abs(eig))
-    return LiftedStability(spectral_radius=float(np.abs(eig[order[0]])),
+    order = np.argsort(-_libm.cabs(eig), kind="stable")
+    return LiftedStability(spectral_radius=float(_libm.cabs(eig[order[0]])),
                            dominant=eig[order[:n_dominant]], n_states=X.shape[0])
 
 
@@ -241,3 +243,81 @@ def require_stable(controller, plant=None, force=False):
             raise ValueError(message)
         warnings.warn(message, RuntimeWarning, stacklevel=2)
     return result
+
+
+# --------------------------------------------------------------------------------------------
+# The loop's fixed point (the offline simulation of eq. 15 run to its end)
+
+@dataclass
+class FixedPoint:
+    """Where the repetitive loop of eq. (15) on a plant settles for a perturbed reference, in
+    periodic steady state: the total input ``input`` (N,) and the error ``error`` (N,) it leaves
+    on that plant (:func:`repetitive_fixed_point`)."""
+
+    input: np.ndarray
+    error: np.ndarray
+
+    @property
+    def error_rms(self):
+        return float(np.sqrt(np.mean(np.square(self.error))))
+
+
+def repetitive_operators(controller):
+    r"""The two one-period operators of eq. (15) in periodic steady state, ``(Q, W)`` (N, N):
+    :math:`u_{rep} = Q\,(u_{rep} + w)` one period later and :math:`w = W e`, the correction of
+    the phase k from the errors of the period (:meth:`~ehlib.core.repetitive.RepetitiveController.corrections`,
+    :meth:`~ehlib.core.repetitive.RepetitiveController.inputs`, the samples beyond the period's
+    end wrapped round to its start)."""
+    if not isinstance(controller, RepetitiveController):
+        raise ValueError(f"controller: expected a RepetitiveController, got "
+                         f"{type(controller).__name__}")
+    N, h, width = controller.N, controller.q_half, controller.M.shape[1]
+    rows = np.arange(N)
+    Q = np.zeros((N, N))
+    for c in range(controller.q.size):        # u_rep(k) = sum_c q[2h - c] x(k - N - h + c)
+        np.add.at(Q, (rows, (rows - h + c) % N), controller.q[controller.q.size - 1 - c])
+    W = np.zeros((N, N))
+    for l in range(width):                    # w(k) = sum_l W[k, l] e(k + L - l)
+        np.add.at(W, (rows, (rows + controller.L - l) % N), controller.W[:, l])
+    return Q, W
+
+
+def repetitive_fixed_point(controller, r_delta, plant=None):
+    r"""The fixed point of the repetitive loop of eq. (15) on ``plant`` (default: the
+    controller's own model) for the perturbed reference ``r_delta``: what the offline simulation
+    of the feedforward converges to when it runs to its end, solved on the lifted operators
+    instead of simulated. With G the plant's one-period operator
+    (:func:`ehlib.core.learning.lifted_operator`) and Q, W of :func:`repetitive_operators`,
+    :math:`u = Q (u + W (r - G u))`, so
+
+    .. math::  (I - Q + Q W G)\, u^* = Q W r_\Delta, \qquad e^* = r_\Delta - G u^*.
+
+    Without Q (``q_order = 0``) and with W G invertible the error is zero; with Q it is not,
+    since Q and the point-by-point inverses do not commute. The loop need not converge to it
+    (:func:`lifted_stability`); a singular system is a ``ValueError`` naming ``controller``.
+
+    >>> import numpy as np
+    >>> from ehlib.core import ident, lifted, repetitive
+    >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
+    >>> c = repetitive.RepetitiveController(model, period=50)
+    >>> r = 1e-4 * np.sin(2 * np.pi * np.arange(50) / 50)
+    >>> fp = lifted.repetitive_fixed_point(c, r)
+    >>> run = repetitive.run_repetitive(repetitive.model_plant(model, 400 * 50), c, r, 400)
+    >>> bool(np.allclose(run.input[-1], fp.input, rtol=0, atol=1e-12))
+    True
+    """
+    plant = controller.model if plant is None else plant
+    r_delta = np.asarray(r_delta, dtype=float)
+    if r_delta.shape != (controller.N,) or not np.all(np.isfinite(r_delta)):
+        raise ValueError(f"r_delta: expected {controller.N} finite values, got shape "
+                         f"{r_delta.shape}")
+    G = lifted_operator(plant, controller.N)
+    Q, W = repetitive_operators(controller)
+    QW = Q @ W
+    system = np.eye(controller.N) - Q + QW @ G
+    cond = np.linalg.cond(system)
+    if not np.isfinite(cond) or cond > 1e14:
+        raise ValueError(f"controller: the loop has no unique fixed point on this plant "
+                         f"(condition number {cond:.3g})")
+    u = np.linalg.solve(system, QW @ r_delta)
+    return FixedPoint(input=u, error=r_delta - G @ u)

@@ -73,6 +73,9 @@ class Baseline:
     response: np.ndarray          # measured x_am during identification, m
     cases: list = field(default_factory=list)
     seed: int = 0
+    #: the margin of the estimated delay: the largest FIR tap before it, in standard errors
+    #: (:func:`ehlib.core.ident.delay_runner_up`; the threshold is 4); NaN for a delay given
+    delay_runner_up_se: float = float("nan")
 
     def table(self):
         """amplitude_mm, max_error_um, rms_error_um (and the non-repeatable RMS), one row a case."""
@@ -137,7 +140,9 @@ def run_baseline(seed=0, amplitudes_mm=cam.AMPLITUDES_MM, order=18, delay=None, 
     rig = Rig(seed=rig_seed, params=params, variant=variant)
     model, du, y = identify_lti(rig, excitation, m_cycle, order, delay, seed=excitation_seed)
     controller = repetitive.RepetitiveController(model, period=N)
-    result = Baseline(model=model, controller=controller, excitation=du, response=y, seed=seed)
+    runner_up = float("nan") if delay is not None else ident.delay_runner_up(du, y, model.delay)
+    result = Baseline(model=model, controller=controller, excitation=du, response=y, seed=seed,
+                      delay_runner_up_se=runner_up)
     for amp in amplitudes_mm:
         r = cam.reference(amp * 1e-3, N)
         result.cases.append(track(rig, controller, model, r, cycles, average, amp * 1e-3))

@@ -81,7 +81,7 @@ Use :func:`design` to look a design up and ``dataclasses.replace`` to study a va
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -121,9 +121,32 @@ class Design:
     nominal_cycles: int = 100        # periods the nominal is measured over (x_nom, the check)
     evaluation_cycles: int = 100     # periods an iteration's result is evaluated over (decision)
     report_cycles: int = 120         # periods an accepted result is measured over for Table 1
+    # the delay d of eq. (3) the models are fitted with: "estimated" (from the baseline's
+    # identification data, ehlib.core.ident.estimate_delay), "structural" (the rig's own, from
+    # its linearisation about the nominal: only a simulator has it) or a whole number (eq. 9 as
+    # written, its regressors starting at k - 1: d = 1). The paper does not say.
+    delay: object = "estimated"
+    # what is accepted (ehlib.experiments.iteration): "ours", our two gates (a result is kept only
+    # if it beats the nominal measured afresh by more than the noise; a scaling whose offline
+    # simulation did not converge is not run), or "none", the paper's procedure as written (every
+    # scaling run, the best result kept whatever it is, the next iteration about it)
+    gate: str = "ours"
     # repetitive method
+    q_order: int = 4                 # the power of eq. (15)'s Q (the paper's 4; 0: no Q)
     scalings: tuple = (0.25, 0.5, 0.75, 1.0)
-    cycles: int = 150                # online cycles per scaling
+    cycles: int = 150                # online cycles per scaling (0: the feedforward alone)
+    # the offline simulation the feedforward comes from: "rule" (runs of 20, 40, ... revolutions
+    # from rest until the input changes by less than 1e-3 of its peak from one revolution to the
+    # next, at most 400: ehlib.core.repetitive.feedforward), a whole number of revolutions, or
+    # "fixed-point" (where it would end, solved on the lifted model:
+    # ehlib.core.lifted.repetitive_fixed_point). The paper does not say.
+    feedforward: object = "rule"
+    # the online loop's memory when it starts: "zero" (the feedforward a separate input, as
+    # Figure 5's legend draws them) or "feedforward" (the memory holds it, Q filtering it too)
+    memory: str = "zero"
+    # which run is the best scaling: "full" (the full reference's RMS error) or "perturbed" (the
+    # scaled perturbed reference's RMS error, Figure 9's measure)
+    best_by: str = "full"
     # learning method
     mu: float = 1e-2                 # penalty on the input change, relative to ||G||^2
     rho: float = 0.0                 # penalty on the input deviation, relative to ||G||^2
@@ -176,6 +199,13 @@ class Design:
             _positive_ints(self, "nb", minimum=0)
         if not self.excitations or not all(np.isfinite(a) and a > 0 for a in self.excitations):
             raise ValueError(f"excitations: expected positive amplitudes (m), got {self.excitations}")
+        if not (self.delay in ("estimated", "structural") or (
+                not isinstance(self.delay, bool) and isinstance(self.delay, (int, np.integer))
+                and self.delay >= 0)):
+            raise ValueError(f"delay: expected 'estimated', 'structural' or a whole number >= 0, "
+                             f"got {self.delay!r}")
+        if self.gate not in ("ours", "none"):
+            raise ValueError(f"gate: expected 'ours' or 'none', got {self.gate!r}")
         self.method.check(self)
 
     def excitation(self, k):
@@ -276,6 +306,10 @@ DESIGNS = {d.name: d for d in (
                                   "instead of the periodic one"),
                           ("averaged", "the periodic model averaged over the period (no "
                                        "scheduling)"))),
+    *(Design(f"paper-{sch}-no-gate", f"the paper's design as written, {sch}-scheduled, and its "
+             f"procedure as written: every scaling run and the best result kept whatever it is, "
+             f"the next iteration about it (none of our gates)", "repetitive",
+             scheduling=sch, gate="none", **_PAPER) for sch in ("output", "input")),
     Design("modified-structure-lti", "ablation: the modified method (its structure chosen) from "
            "time-invariant models re-identified about each nominal", "repetitive",
            model="lti", candidates=CANDIDATES, **_PAPER),
@@ -294,3 +328,144 @@ def design(name):
     if name not in DESIGNS:
         raise ValueError(f"design: unknown {name!r}; known: {', '.join(DESIGNS)}")
     return DESIGNS[name]
+
+
+# --------------------------------------------------------------------------------------------
+# Any setting from the command line: `reproduce --set name=value`
+
+def _int(text):
+    return int(text)
+
+
+def _int_or_none(text):
+    return None if text.strip().lower() == "none" else int(text)
+
+
+def _int_or(*names):
+    def parse(text):
+        return text if text in names else int(text)
+    parse.__name__ = f"{' / '.join(names)} or a whole number"
+    return parse
+
+
+def _choice(*names):
+    def parse(text):
+        if text not in names:
+            raise ValueError(f"expected {_either(names)}")
+        return text
+    parse.__name__ = " / ".join(names)
+    return parse
+
+
+def _floats(text):
+    return tuple(float(v) for v in text.split(","))
+
+
+def _ints(text):
+    return tuple(int(v) for v in text.split(","))
+
+
+def _pairs(text):
+    return tuple(tuple(float(x) for x in pair.split(":")) for pair in text.split(","))
+
+
+def _triples(text):
+    out = []
+    for item in text.split(","):
+        order, window, scheduling = item.split(":")
+        out.append((int(order), int(window), scheduling))
+    return tuple(out)
+
+
+#: Every setting ``--set`` may change, with how its value is written: what each is is said in
+#: the :class:`Design` class.
+SETTABLE = {
+    "method": (_choice(*METHODS), "repetitive / learning"),
+    "model": (_choice(*MODELS), " / ".join(MODELS)),
+    "order": (_int, "a whole number (na; nb too unless nb is set)"),
+    "nb": (_int_or_none, "a whole number, the order m of B, or none (the order)"),
+    "window": (_int, "a whole number of neighbouring points pooled"),
+    "scheduling": (_choice("output", "input"), "output / input"),
+    "candidates": (_triples, "order:window:scheduling triples, comma-separated"),
+    "excitations": (_floats, "amplitudes in m, one an iteration, comma-separated"),
+    "identification": (_choice("rig", "noise-free"), "rig / noise-free"),
+    "m_cycle": (_int, "a whole number of revolutions"),
+    "validation_cycles": (_int, "a whole number of revolutions"),
+    "nominal_cycles": (_int, "a whole number of revolutions"),
+    "evaluation_cycles": (_int, "a whole number of revolutions"),
+    "report_cycles": (_int, "a whole number of revolutions"),
+    "delay": (_int_or("estimated", "structural"), "estimated / structural / a whole number"),
+    "gate": (_choice("ours", "none"), "ours / none"),
+    "q_order": (_int, "a whole number, the power of Q (0: no Q)"),
+    "scalings": (_floats, "scalings s, comma-separated"),
+    "cycles": (_int, "online revolutions per scaling (0: the feedforward alone)"),
+    "feedforward": (_int_or("rule", "fixed-point"), "rule / fixed-point / a whole number of "
+                                                     "revolutions"),
+    "memory": (_choice("zero", "feedforward"), "zero / feedforward"),
+    "best_by": (_choice("full", "perturbed"), "full / perturbed"),
+    "mu": (float, "a number > 0"), "rho": (float, "a number >= 0"),
+    "steps": (_pairs, "first:last step pairs, one an iteration, comma-separated"),
+    "trials": (_ints, "whole numbers, one an iteration"), "hold": (_ints, "whole numbers, one "
+                                                                           "an iteration"),
+    "select": (_choice("best", "last"), "best / last"),
+    "online": (float, "a gain in [0, 2)"), "online_forget": (float, "a factor in (0, 1]"),
+    "band": (_int_or_none, "the highest harmonic learnt, or none"),
+}
+
+
+def _valid_fields():
+    return "; ".join(f"{name}: {what}" for name, (_, what) in SETTABLE.items())
+
+
+def parse_settings(pairs, of=None):
+    """``["nb=4", "scalings=0.1,0.25,0.5"]`` -> ``{"nb": 4, "scalings": (0.1, 0.25, 0.5)}``:
+    the settings of ``--set``, each parsed as its field is written (:data:`SETTABLE`); with
+    ``of`` (a design's name or a :class:`Design`) also checked by making the design with them. A
+    wrong name or value is a ``ValueError`` naming ``--set`` and listing the valid fields and
+    how each is written.
+
+    >>> from ehlib.experiments.designs import parse_settings
+    >>> parse_settings(["nb=4", "scalings=0.1,0.25", "delay=1", "gate=none"], "paper-output")
+    {'nb': 4, 'scalings': (0.1, 0.25), 'delay': 1, 'gate': 'none'}
+    """
+    out = {}
+    for pair in pairs:
+        name, sep, text = str(pair).partition("=")
+        name, text = name.strip(), text.strip()
+        if not sep or name not in SETTABLE:
+            raise ValueError(f"--set: {pair!r} is not name=value of a setting; the settings are "
+                             f"{_valid_fields()}")
+        parse, what = SETTABLE[name]
+        try:
+            out[name] = parse(text)
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"--set: {name}={text!r}: {name} is written as {what}"
+                             + (f" ({exc})" if str(exc).startswith("expected") else "")) from None
+    if of is not None and out:
+        try:
+            replace(design(of), **out)
+        except ValueError as exc:
+            raise ValueError(f"--set: {exc}") from None
+    return out
+
+
+def settings_text(overrides):
+    """The ``--set`` list that gives ``overrides`` (a dict of :data:`SETTABLE` fields), in their
+    order, as :func:`parse_settings` reads it back; a study row records it."""
+    out = []
+    for name, value in overrides.items():
+        if name not in SETTABLE:
+            raise ValueError(f"overrides: {name!r} is not a setting ({', '.join(SETTABLE)})")
+        if value is None:
+            text = "none"
+        elif isinstance(value, tuple) and value and isinstance(value[0], tuple):
+            text = ",".join(":".join(f"{x:g}" if isinstance(x, float) else str(x) for x in v)
+                            for v in value)
+        elif isinstance(value, tuple):
+            text = ",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value)
+        elif isinstance(value, float):
+            text = f"{value:g}"
+        else:
+            text = str(getattr(value, "name", value))
+        out.append(f"{name}={text}")
+    return out

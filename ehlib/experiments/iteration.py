@@ -17,7 +17,7 @@ import pandas as pd
 
 from ..core import ident, learning, lifted, repetitive
 from ..core.evaluation import (Decision, Evaluation, accept, batch_standard_error, evaluate_input)
-from ..rig.linearisation import deterministic
+from ..rig.linearisation import deterministic, linearise
 from ..rig.simulator import RIG_FAULTS, Rig
 from . import designs
 from .baseline import child_seeds
@@ -62,7 +62,7 @@ class PerturbationData:
         (:func:`ehlib.core.evaluation.batch_standard_error`); NaN when x_nom was given, not measured."""
         if self.nominal_output.shape[0] == 0:
             return float("nan")
-        return float(np.sqrt(np.mean(batch_standard_error(self.nominal_output) ** 2)))
+        return float(np.sqrt(np.mean(np.square(batch_standard_error(self.nominal_output)))))
 
 
 def perturbation_experiment(rig, in_nom, amplitude=300e-6, m_cycle=100, hold=7, seed=None,
@@ -250,14 +250,29 @@ class Iteration:
             return self.check
         return self.data.nominal_evaluation(self.reference)
 
+    def _ranked(self):
+        """The runs that ran, best first by the design's measure (``best_by``: the full
+        reference's RMS error on the rig, or the scaled perturbed reference's, Figure 9's);
+        ties in the order the scalings were tried."""
+        key = "full_metrics" if self.design.best_by == "full" else "perturbed_metrics"
+        return sorted((run for run in self.runs if not run.diverged),
+                      key=lambda run: getattr(run, key)["rms"])
+
     @property
     def best(self):
-        """Repetitive method: the run whose full-reference RMS error on the rig is smallest."""
-        ok = [run for run in self.runs if not run.diverged]
+        """Repetitive method: the best scaling's run (:meth:`_ranked`), the paper's choice."""
+        ok = self._ranked()
         if not ok:
             raise ValueError("runs: no scaling ran on the rig" + (f" ({self.failure})"
                                                                   if self.failure else ""))
-        return min(ok, key=lambda run: run.full_metrics["rms"])
+        return ok[0]
+
+    @property
+    def runner_up(self):
+        """Repetitive method: the second-best run (the margin of the choice of scaling), or
+        None with fewer than two runs."""
+        ok = self._ranked()
+        return ok[1] if len(ok) > 1 else None
 
     @property
     def scaling(self):
@@ -297,11 +312,11 @@ class Iteration:
         (the same updates from the same start), beside ``learning.trial_rms()`` on the rig."""
         e0 = self.reference - self.data.x_nom
         errors = learning.simulate_on_model(self.law, e0, self.steps)
-        return np.sqrt(np.mean(errors[:-1] ** 2, axis=1))
+        return np.sqrt(np.mean(np.square(errors[:-1]), axis=1))
 
 
 def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed=None,
-                  params=None, guard=True):
+                  params=None):
     """Identification about the nominal, design, stability checks, result on the rig, decision.
 
     The rig (seeded from ``seed``) runs the nominal input: ``x_nom`` is measured, the perturbation
@@ -310,11 +325,15 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
     models. The design (:mod:`ehlib.experiments.designs`) then produces a new input: the best scaled run of
     the repetitive controller (eq. 15) with its feedforward, or the input learnt from the measured
     error. That result is evaluated on the rig and accepted only if it beats ``nominal`` by more
-    than the noise (:func:`ehlib.core.evaluation.accept`; ``guard=False`` accepts any result that ran).
+    than the noise (:func:`ehlib.core.evaluation.accept`: our gate, not the paper's; a design with
+    ``gate="none"`` accepts any result that ran, as the paper's procedure is written). ``delay``
+    is the baseline's estimate; a design whose ``delay`` is ``"structural"`` or a whole number
+    fits its models with that instead.
     Never raises for a design that fails on the rig: the failure is recorded. Returns an
     :class:`Iteration`.
     """
     d = designs.design(design)
+    delay = design_delay(d, delay, nominal.in_nom, params)
     rig_seed, excitation_seed, validation_seed = child_seeds(seed, 3)
     rig = Rig(seed=rig_seed, params=params)
     # the identification runs on the rig, or (what only a simulator can do) on the rig without
@@ -363,7 +382,7 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
             it.failure = f"the result drove the rig out of its range: {exc}"
         else:
             _measure_candidate(it, rig)
-    if guard:
+    if d.gate == "ours":
         it.decision = accept(it.candidate, it.nominal_check)
         if it.online is not None and it.candidate_input is not None and not it.decision.accepted \
                 and (it.candidate is None or it.decision.reason == "worse beyond the noise"):
@@ -371,7 +390,7 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
     else:
         ok = it.candidate is not None
         it.decision = Decision(ok, 0.0, float("nan"), float("nan"),
-                               "unguarded" if ok else "no result on the rig")
+                               "kept without our gate" if ok else "no result on the rig")
     if it.decision.accepted:
         try:
             it.report = evaluate_input(rig, it.candidate_input, it.reference,
@@ -381,6 +400,24 @@ def run_iteration(index, nominal, reference, delay, design=designs.DEFAULT, seed
             it.decision = Decision(False, it.decision.margin, it.decision.rms_change,
                                    it.decision.max_change, "failed when measured again")
     return it
+
+
+def design_delay(design, estimated, in_nom, params=None):
+    """The delay d the design fits its models with (:attr:`~ehlib.experiments.designs.Design.delay`):
+    ``estimated`` (the baseline's, from data), the rig's structural delay (the first sample its
+    linearisation about ``in_nom`` moves: only a simulator has it) or the design's number."""
+    if design.delay == "estimated":
+        return int(estimated)
+    if design.delay == "structural":
+        return structural_delay(in_nom, params)
+    return int(design.delay)
+
+
+def structural_delay(in_nom, params=None):
+    """The rig's own delay about the nominal ``in_nom``: the first Markov parameter of its exact
+    linearisation that moves (:func:`ehlib.core.ident.markov_delay`; what only a simulator has)."""
+    loop = linearise(in_nom, params=params)
+    return int(ident.markov_delay(loop.A, loop.B, loop.C))
 
 
 def _measure_candidate(it, rig):
@@ -421,5 +458,5 @@ def design_by_order(data, delay, r_delta, orders):
                        "spectral radius": lifted.lifted_stability(c).spectral_radius,
                        "feedforward cycles": run.cycles_total,
                        "model error / reference (RMS)": float(np.sqrt(
-                           np.mean(run.error[-1] ** 2) / np.mean(np.asarray(r_delta) ** 2)))}
+                           np.mean(np.square(run.error[-1])) / np.mean(np.square(np.asarray(r_delta)))))}
     return pd.DataFrame(rows).T.rename_axis("order")

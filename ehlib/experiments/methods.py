@@ -29,6 +29,7 @@ import numpy as np
 
 from ..core import ident, learning, lifted, repetitive
 from ..core.evaluation import Evaluation, nan_metrics
+from ..core.fixed_point import quantised
 from ..rig.faults import RIG_FAULTS
 from .exact import exact_model
 
@@ -72,37 +73,80 @@ class ScaledRun:
 
 
 def run_scaled(rig, iteration, scaling, cycles=150, average=10, settle_cycles=5):
-    """:func:`run_scaled_on` with the iteration's controller, perturbation data and reference."""
+    """:func:`run_scaled_on` with the iteration's controller, perturbation data and reference,
+    and its design's offline simulation, online memory and gate."""
+    d = iteration.design
     return run_scaled_on(rig, iteration.controller, iteration.data, iteration.reference, scaling,
-                         cycles=cycles, average=average, settle_cycles=settle_cycles)
+                         cycles=cycles, average=average, settle_cycles=settle_cycles,
+                         feedforward=d.feedforward, memory=d.memory,
+                         skip_unconverged=d.gate == "ours")
+
+
+#: The message of a run our gate does not make: the paper does not say it skips one.
+UNCONVERGED = ("the offline simulation for the feedforward did not converge (our gate: not run "
+               "on the rig)")
+
+
+def offline_feedforward(controller, r_delta, mode="rule"):
+    """The feedforward of eq. (15)'s offline simulation on the controller's own model, by the
+    design's ``feedforward`` setting (:class:`~ehlib.experiments.designs.Design`): ``(ff,
+    output, metrics, cycles, converged)``, the input as a real-time target holds it, the
+    perturbed output and the error metrics it leaves on the model, the revolutions simulated
+    (0 for the fixed point, solved) and whether the simulation's rate test passed
+    (:func:`ehlib.core.repetitive.feedforward`; the fixed point and a fixed count count as
+    converged: they have no test)."""
+    model = controller.model
+    if mode == "fixed-point":
+        fp = lifted.repetitive_fixed_point(controller, r_delta)
+        error = fp.error[None, :]
+        return (quantised(fp.input), r_delta - fp.error,
+                repetitive.tracking_metrics(error, 1), 0, True)
+    if mode == "rule":
+        ff, run = repetitive.feedforward(model, r_delta, controller=controller)
+        return (ff, run.output[-1].copy(), repetitive.tracking_metrics(run.error, 1),
+                run.cycles_total, run.converged)
+    n = int(mode)
+    run = repetitive.run_repetitive(repetitive.model_plant(model, n * r_delta.size), controller,
+                                    r_delta, n)
+    return (quantised(run.input[-1]), run.output[-1].copy(),
+            repetitive.tracking_metrics(run.error, 1), n, True)
 
 
 def run_scaled_on(rig, controller, data, reference, scaling, cycles=150, average=10,
-                  settle_cycles=5):
+                  settle_cycles=5, feedforward="rule", memory="zero", skip_unconverged=True):
     """Run a repetitive controller and its feedforward on the rig for one scaling s.
 
     The perturbed reference is ``s (reference - data.x_nom)``; the feedforward comes from the
-    offline simulation of ``controller`` on its model (:func:`ehlib.core.repetitive.feedforward`);
-    when that simulation has not converged the feedforward is not a steady state of the design
-    and the run is not made. Otherwise the rig is brought to the periodic steady state of the
-    nominal input ``data.in_nom``, then the feedforward and the online repetitive controller are
-    switched on for ``cycles`` periods. A run that drives the rig out of its range is recorded
-    with its reason, never raised.
+    offline simulation of ``controller`` on its model (:func:`offline_feedforward`, by the
+    ``feedforward`` setting); with ``skip_unconverged`` (our gate) a simulation that has not
+    converged is taken for a feedforward that is no steady state of the design, and the run is
+    not made. Otherwise the rig is brought to the periodic steady state of the nominal input
+    ``data.in_nom``, then the feedforward and the online repetitive controller are switched on
+    for ``cycles`` periods, the controller's memory starting from zero or holding the
+    feedforward (``memory``); ``cycles`` 0 holds the feedforward alone for ``average`` + 5
+    periods. A run that drives the rig out of its range is recorded with its reason, never
+    raised.
     """
     r_delta = scaling * (reference - data.x_nom)
-    ff, ff_run = repetitive.feedforward(controller.model, r_delta, controller=controller)
+    ff, simulated, sim_metrics, ff_cycles, converged = offline_feedforward(controller, r_delta,
+                                                                          feedforward)
     common = dict(scaling=float(scaling), r_delta=r_delta, feedforward=ff,
-                  simulated_output=ff_run.output[-1].copy(),
-                  simulated_metrics=repetitive.tracking_metrics(ff_run.error, 1),
-                  feedforward_cycles=ff_run.cycles_total, feedforward_converged=ff_run.converged)
-    if not ff_run.converged:
+                  simulated_output=simulated, simulated_metrics=sim_metrics,
+                  feedforward_cycles=ff_cycles, feedforward_converged=converged)
+    if not converged and skip_unconverged:
         return ScaledRun(**common, loop=None, perturbed_metrics=nan_metrics(), evaluation=None,
-                         failure="the offline simulation for the feedforward did not converge")
+                         failure=UNCONVERGED)
     rig.reset()
     rig.advance(np.tile(data.in_nom, settle_cycles))
     plant = repetitive.rig_deviation_plant(rig, data.in_nom, data.x_nom)
     try:
-        loop = repetitive.run_repetitive(plant, controller, r_delta, cycles, feedforward=ff)
+        if cycles == 0:                       # no online loop: the feedforward alone
+            cycles = average + settle_cycles
+            loop = repetitive.hold_input(plant, ff, r_delta, cycles)
+        elif memory == "feedforward":
+            loop = repetitive.run_repetitive(plant, controller, r_delta, cycles, memory=ff)
+        else:
+            loop = repetitive.run_repetitive(plant, controller, r_delta, cycles, feedforward=ff)
     except RIG_FAULTS as exc:
         # the loop drove the rig out of its range: the design works on the model, not on the rig
         return ScaledRun(**common, loop=None, perturbed_metrics=nan_metrics(), evaluation=None,
@@ -133,14 +177,28 @@ class Repetitive:
         """Refuse settings of ``design`` this method cannot run (a ``ValueError`` naming one)."""
         if not design.scalings or not all(np.isfinite(v) and v > 0 for v in design.scalings):
             raise ValueError(f"scalings: expected positive scalings s, got {design.scalings}")
-        if int(design.cycles) != design.cycles or design.cycles < 20:
-            raise ValueError(f"cycles: expected an integer >= 20 (the last 20 are evaluated), "
-                             f"got {design.cycles}")
+        if isinstance(design.cycles, bool) or int(design.cycles) != design.cycles or not (
+                design.cycles == 0 or design.cycles >= 20):
+            raise ValueError(f"cycles: expected 0 (the feedforward alone) or an integer >= 20 "
+                             f"(the last 20 are evaluated), got {design.cycles}")
+        ff = design.feedforward
+        if not (ff in ("rule", "fixed-point") or (not isinstance(ff, bool) and isinstance(
+                ff, (int, np.integer)) and ff >= 1)):
+            raise ValueError(f"feedforward: expected 'rule', 'fixed-point' or a whole number of "
+                             f"revolutions >= 1, got {ff!r}")
+        if isinstance(design.q_order, bool) or int(design.q_order) != design.q_order \
+                or design.q_order < 0:
+            raise ValueError(f"q_order: expected a whole number >= 0, got {design.q_order!r}")
+        if design.memory not in ("zero", "feedforward"):
+            raise ValueError(f"memory: expected 'zero' or 'feedforward', got {design.memory!r}")
+        if design.best_by not in ("full", "perturbed"):
+            raise ValueError(f"best_by: expected 'full' or 'perturbed', got {design.best_by!r}")
 
     def step(self, it, rig, model, val_model):
         """The design step: controller, lifted check (once), scaled runs, the best kept."""
         d = it.design
-        it.controller = repetitive.RepetitiveController(model, scheduling=it.structure[2])
+        it.controller = repetitive.RepetitiveController(model, scheduling=it.structure[2],
+                                                        q_order=d.q_order)
         it.lifted = lifted.lifted_stability(it.controller)
         it.spectral_radius = it.lifted.spectral_radius
         it.validation_spectral_radius = lifted.lifted_stability(it.controller,
@@ -178,6 +236,11 @@ class Learning:
 
     def check(self, design):
         """Refuse settings of ``design`` this method cannot run (a ``ValueError`` naming one)."""
+        for name, default in (("feedforward", "rule"), ("memory", "zero"), ("best_by", "full"),
+                              ("q_order", 4)):
+            if getattr(design, name) != default:
+                raise ValueError(f"{name}: a setting of the repetitive method; the learning "
+                                 f"method has no offline simulation, memory or scalings")
         if design.select not in ("best", "last"):
             raise ValueError(f"select: expected 'best' or 'last', got {design.select!r}")
         if not (np.isfinite(design.mu) and design.mu > 0):
@@ -352,9 +415,25 @@ class ExactModel(PeriodicModel):
         raise ValueError("model: the exact model has no structure to choose")
 
 
+class ExactAveragedModel(ExactModel):
+    """:class:`ExactModel` averaged over the period (:meth:`~ehlib.core.ident.PeriodicARXModel.mean_model`),
+    checked on the validation run's model averaged likewise: the time-invariant eq. (15) on the
+    rig's exact linearisation (the diagnosis ladder's ``exact-averaged`` rung)."""
+
+    name = "exact-averaged"
+
+    def of(self, fit, period, params=None):
+        return ident.PeriodicARXModel.from_lti(super().of(fit, period, params).mean_model(),
+                                               period)
+
+    def validation_of(self, fit, period, params=None):
+        return ident.PeriodicARXModel.from_lti(fit.periodic.mean_model(), period)
+
+
 PERIODIC = PeriodicModel()
 TIME_INVARIANT = TimeInvariantModel()
 AVERAGED = AveragedModel()
 EXACT = ExactModel()
+EXACT_AVERAGED = ExactAveragedModel()
 #: The models by name.
-MODELS = {m.name: m for m in (PERIODIC, TIME_INVARIANT, AVERAGED, EXACT)}
+MODELS = {m.name: m for m in (PERIODIC, TIME_INVARIANT, AVERAGED, EXACT, EXACT_AVERAGED)}

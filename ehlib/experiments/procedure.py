@@ -123,6 +123,12 @@ class Reproduction:
         order, window, scheduling (the structure of the iteration's models and controller:
         :attr:`Iteration.structure`) and criterion_um (for a design that chooses it, the chosen
         structure's criterion, :mod:`ehlib.experiments.structure_by_control`; NaN otherwise).
+        The margins of the choices a run makes (issue 38: a choice a last bit of rounding can
+        move is one draw): runner_up_criterion_um (the best criterion not chosen),
+        runner_up_scaling and runner_up_rms_um (the scaling of the second-best run and its
+        full-reference RMS error; NaN for a design without scalings), delay (the d the models
+        were fitted with) and delay_runner_up_se (the largest FIR tap before it, in standard
+        errors, against the threshold 4: :func:`ehlib.core.ident.delay_runner_up`).
         """
         rows = []
         for k, nominal in enumerate(self.nominals):
@@ -139,7 +145,10 @@ class Reproduction:
                    "online": nominal.online is not None,
                    "online_validation_radius": float("nan"), "slack_se": float("nan"),
                    "verdict": "", "order": np.nan, "window": np.nan, "scheduling": "",
-                   "criterion_um": float("nan")}
+                   "criterion_um": float("nan"), "runner_up_criterion_um": float("nan"),
+                   "runner_up_scaling": float("nan"), "runner_up_rms_um": float("nan"),
+                   "delay": int(self.baseline.model.delay),
+                   "delay_runner_up_se": self.baseline.delay_runner_up_se}
             if k:
                 it = self.iterations[k - 1]
                 c = nan_metrics() if it.candidate is None else it.candidate.metrics
@@ -156,7 +165,14 @@ class Reproduction:
                            order=it.structure[0], window=it.structure[1],
                            scheduling=it.design.method.scheduling(it),
                            criterion_um=(float("nan") if it.selection is None
-                                         else it.selection.criterion_um))
+                                         else it.selection.criterion_um),
+                           runner_up_criterion_um=(float("nan") if it.selection is None
+                                                   else it.selection.runner_up_criterion_um),
+                           delay=int(it.identification.periodic.delay))
+                second = it.runner_up if it.runs else None
+                if second is not None:
+                    row.update(runner_up_scaling=second.scaling,
+                               runner_up_rms_um=second.full_metrics["rms"] * 1e6)
             rows.append(row)
         return pd.DataFrame(rows)
 
@@ -171,7 +187,7 @@ def iteration_seeds(seed, iterations=2):
     return child_seeds(seed, 3)[2].spawn(int(iterations))
 
 
-def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=True,
+def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None,
               progress=None, variant=None, **overrides):
     """Baseline and ``iterations`` successive iterations (Sections 3, 6, 7); a :class:`Reproduction`.
 
@@ -198,7 +214,7 @@ def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=T
     done, nominals = [], [nominal]
     for k in range(1, int(iterations) + 1):
         it = run_iteration(k, nominal, case.reference, baseline.model.delay, d, it_seeds[k - 1],
-                           params=params, guard=guard)
+                           params=params)
         done.append(it)
         if it.accepted:
             nominal = NominalInForce(f"iteration {k}", it.candidate_input, it.report, it.online)
@@ -209,7 +225,7 @@ def reproduce(seed=0, iterations=2, design=designs.DEFAULT, params=None, guard=T
             c = it.candidate.metrics
             say(f"iteration {k}: result max {c['max'] * 1e6:.0f} um, rms {c['rms'] * 1e6:.0f} um, "
                 f"{'accepted' if it.accepted else 'not accepted: ' + it.decision.reason}")
-    settings = dict(seed=seed, design=d.name, iterations=int(iterations), guard=guard,
+    settings = dict(seed=seed, design=d.name, iterations=int(iterations),
                     overrides=dict(overrides), variant=variant)
     return Reproduction(baseline=baseline, iterations=done, nominals=nominals, design=d,
                         settings=settings)

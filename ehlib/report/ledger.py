@@ -75,9 +75,14 @@ DIRECTIONS = ("not testable here", "not applicable", "no material effect", "hold
 SIZES = ("matches the paper", "above the paper's value", "below the paper's value",
          "not comparable")
 #: The ledger's columns, in order.
-COLUMNS = ("claim", "design", "rig", "criterion", "seeds", "holds", "median", "ci_low", "ci_high",
+COLUMNS = ("claim", "design", "rig", "change", "criterion", "seeds", "holds", "median", "ci_low", "ci_high",
            "coverage", "boot_low", "boot_high", "seed_min", "seed_max", "direction", "size",
-           "seeds_to_decide", "paper", "revision", "evidence")
+           "seeds_to_decide", "paper", "revision", "evidence", "rounding",
+           "perturbed_direction", "perturbed_size", "perturbed_median")
+#: What the ``rounding`` column says of a row: its verdicts on the studies run again under the
+#: rounding perturbation (``EHLIB_ROUNDING=perturbed``, scripts/rounding_study.py) are the same,
+#: or one of them moves (the row is then not quoted as decided), or there is no such run.
+ROUNDING = ("same", "moves", "not run")
 #: The criteria file's columns, in order.
 CRITERIA_COLUMNS = ("claim", "revision", "date", "statement", "source", "quantity", "side",
                     "threshold", "margin", "equivalence", "paper", "premise", "testable",
@@ -328,6 +333,12 @@ CLAIMS = read_criteria()
 #: designs that search the scaling on the rig.
 MAIN = ("paper-output", "paper-input", "modified-structure", "learning")
 SCALED = ("paper-output", "paper-input", "modified-structure")
+#: The claims judged for each choice of the open-choices study that is judged on the ledger's
+#: seeds (a row per choice, rig and scheduling; ``change`` names the choice). The choice "no
+#: gate" is the paper's procedure as written, without our gates: what the design did, beside
+#: what our gate kept (the design as named).
+OPEN_CLAIMS = ("lifted-stable", "iteration-1-improves", "two-iterations-improve",
+               "iteration-1-improves-max", "two-iterations-improve-max")
 _PER_DESIGN = ("periodic-model-predicts-better", "largest-difference-near-nose", "lifted-stable",
                "stable-on-validation-model", "iteration-1-improves", "iteration-2-improves",
                "two-iterations-improve", "iteration-1-improves-max", "iteration-2-improves-max",
@@ -413,7 +424,7 @@ def per_seed(claim, rows, paired=None, baseline=None):
         q = (by[large] / by[small]) / (large / small)
     else:
         q = QUANTITIES[c.id](rows)
-    q = pd.Series(q, dtype=float).sort_index()
+    q = pd.Series(q, dtype=float).sort_index(kind="stable")
     # a seed without a result fails the claim: infinitely far on the failing side
     return q.fillna(-np.inf if c.side == ">" else np.inf)
 
@@ -476,12 +487,12 @@ def median_interval(q, level=LEVEL):
         raise ValueError(f"level: expected a coverage in (0, 1), got {level!r}")
     n = q.size
     # cdf[i] = P(Binomial(n, 1/2) <= i)
-    cdf = np.cumsum([comb(n, i) for i in range(n + 1)]) / 2.0 ** n
+    cdf = np.cumsum([comb(n, i) for i in range(n + 1)]) / math.ldexp(1.0, n)
     k = 0
     while k + 1 <= n // 2 and cdf[k] <= (1 - level) / 2:   # P(B <= k) = P(B < k + 1)
         k += 1
     if k == 0:
-        return float(q[0]), float(q[-1]), float(1 - 2 * 0.5 ** n)
+        return float(q[0]), float(q[-1]), float(1 - 2 * math.ldexp(1.0, -n))
     coverage = 1 - 2 * cdf[k - 1]
     return float(q[k - 1]), float(q[n - k]), float(coverage)
 
@@ -612,9 +623,10 @@ def seeds_to_decide(q, claim, level=LEVEL, largest=5120):
 OTHER_QUANTITY = {("lifted-stable", "learning")}
 
 
-def row(claim, design, rig, q, evidence, rows=None):
+def row(claim, design, rig, q, evidence, rows=None, change=""):
     """One ledger row (a dict of :data:`COLUMNS`) from the per-seed quantity ``q`` (``rows``:
-    the design's study rows, for the claims that count accepted results or have a premise)."""
+    the design's study rows, for the claims that count accepted results or have a premise;
+    ``change``: the open choice the design was run with, "" for the design as named)."""
     c = _claim(claim)
     q = pd.Series(q, dtype=float)
     low, high, coverage = median_interval(q.to_numpy())
@@ -628,7 +640,8 @@ def row(claim, design, rig, q, evidence, rows=None):
         n = seeds_to_decide(q.to_numpy(), c)
         decide = float("inf") if n is None else float(n)
     paper = c.paper if (c.id, design) not in OTHER_QUANTITY else float("nan")
-    return {"claim": c.id, "design": design, "rig": rig, "criterion": c.criterion,
+    return {"claim": c.id, "design": design, "rig": rig, "change": change,
+            "criterion": c.criterion,
             "seeds": int(q.size), "holds": holds, "median": float(np.median(q)),
             "ci_low": low, "ci_high": high, "coverage": coverage,
             "boot_low": boot_low, "boot_high": boot_high,
@@ -647,7 +660,7 @@ def _design_rows(study, design):
     return rows
 
 
-def ledger(seed_study, baseline_study, variant_study=None):
+def ledger(seed_study, baseline_study, variant_study=None, perturbed=None, open_choices=None):
     """The ledger as a DataFrame of :data:`COLUMNS`, one row per claim, design and rig, in the
     order of :data:`CLAIMS` (the as-built rig first).
 
@@ -655,7 +668,31 @@ def ledger(seed_study, baseline_study, variant_study=None):
     (``data/baseline_study.csv``) the amplitude claim on every rig in it; ``variant_study``
     (``data/variant_study.csv``, optional) the claims of :data:`ON_VARIANTS` on every rig
     variant but the as-built one, which the seed study covers with the same runs.
+    ``open_choices`` (``data/open_choices.csv``, optional): the rows of the choices judged on
+    the ledger's seeds, the claims of :data:`OPEN_CLAIMS` for the paper's design with each
+    choice (``change``) on each rig. ``perturbed``: the same studies run under the rounding
+    perturbation (``data/*_perturbed.csv``, in the order of :data:`STUDY_FILES`): each row's
+    ``rounding`` says whether its verdicts there are the same (:data:`ROUNDING`), beside them
+    and the median there.
     """
+    table = _ledger(seed_study, baseline_study, variant_study, open_choices)
+    if perturbed is None:
+        return table.assign(rounding="not run", perturbed_direction="", perturbed_size="",
+                            perturbed_median=float("nan"))[list(COLUMNS)]
+    other = _ledger(*perturbed).set_index(["claim", "design", "rig", "change"])
+    keys = list(zip(table.claim, table.design, table.rig, table.change))
+    missing = [k for k in keys if k not in other.index]
+    if missing:
+        raise ValueError(f"perturbed: the perturbed studies have no rows for {missing[:3]}")
+    there = other.loc[keys]
+    table = table.assign(perturbed_direction=there.direction.to_numpy(),
+                         perturbed_size=there["size"].to_numpy(),
+                         perturbed_median=there["median"].to_numpy())
+    same = (table.direction == table.perturbed_direction) & (table["size"] == table.perturbed_size)
+    return table.assign(rounding=np.where(same, "same", "moves"))[list(COLUMNS)]
+
+
+def _ledger(seed_study, baseline_study, variant_study=None, open_choices=None):
     out = []
     for cid, designs in APPLIES.items():
         c = CLAIMS[cid]
@@ -675,7 +712,15 @@ def ledger(seed_study, baseline_study, variant_study=None):
             for design in (d for d in designs if rig != "as-built" and d in set(v.design)):
                 rows = _design_rows(v, design)
                 out.append(row(c, design, rig, per_seed(c, rows), "variant_study.csv", rows))
-    return pd.DataFrame(out, columns=list(COLUMNS))
+    if open_choices is not None:
+        judged = open_choices[open_choices.seeds == "judge"]
+        for (choice, scheduling, rig), g in judged.groupby(["choice", "scheduling", "rig"],
+                                                           sort=False):
+            for cid in OPEN_CLAIMS:
+                c = CLAIMS[cid]
+                out.append(row(c, f"paper-{scheduling}", rig, per_seed(c, g),
+                               "open_choices.csv", g, change=choice))
+    return pd.DataFrame(out, columns=list(COLUMNS[:COLUMNS.index("rounding")]))
 
 
 def quantity(claim, design, seed_study, baseline_study, variant_study=None, rig="as-built"):
@@ -697,12 +742,27 @@ def quantity(claim, design, seed_study, baseline_study, variant_study=None, rig=
     return per_seed(c, _design_rows(study, design), paired=paired)
 
 
-def lookup(table, claim, design, rig="as-built"):
-    """The ledger row of ``claim``, ``design`` and ``rig`` (a Series); an error naming what is
-    missing when there is none."""
-    hit = table[(table.claim == claim) & (table.design == design) & (table.rig == rig)]
+def named(table):
+    """The rows of the designs as named, without the open choices' (``change`` "")."""
+    if "change" not in table:
+        return table
+    return table[table.change.fillna("") == ""]
+
+
+def of_choices(table):
+    """The rows of the open choices judged on the ledger's seeds (``change`` not "")."""
+    return table[table.change.fillna("") != ""]
+
+
+def lookup(table, claim, design, rig="as-built", change=""):
+    """The ledger row of ``claim``, ``design``, ``rig`` and the open choice ``change`` ("": the
+    design as named) (a Series); an error naming what is missing when there is none."""
+    changes = table.change.fillna("") if "change" in table else pd.Series("", index=table.index)
+    hit = table[(table.claim == claim) & (table.design == design) & (table.rig == rig)
+                & (changes == change)]
     if len(hit) != 1:
-        raise ValueError(f"claim: no single ledger row for ({claim!r}, {design!r}, {rig!r})")
+        raise ValueError(f"claim: no single ledger row for ({claim!r}, {design!r}, {rig!r}"
+                         f"{', ' + repr(change) if change else ''})")
     return hit.iloc[0]
 
 
@@ -726,7 +786,8 @@ def verdicts(table, design, rig="as-built", pct=True, count=True, **ids):
 def rigs_where(table, claim, design, rigs, ok=("holds", "holds in part")):
     """On which of ``rigs`` the claim's direction for ``design`` is one of ``ok``, in words: "all
     4 rigs", or a count with the rigs named (each that holds only in part said so)."""
-    rows = table[(table.claim == claim) & (table.design == design)].set_index("rig").direction
+    t = named(table)
+    rows = t[(t.claim == claim) & (t.design == design)].set_index("rig").direction
     rigs = list(rigs)
     good = [r for r in rigs if rows.get(r) in ok]
     named = [r if rows[r] == "holds" else f"{r} in part" for r in good]
@@ -880,6 +941,12 @@ def said(table, name, mark="*", rig="as-built", with_size=True):
     claim, design, holds, fails, undecided = SAID[name]
     r = lookup(table, claim, design, rig)
     extra = size_said(r, mark) if with_size else ""
+    if getattr(r, "rounding", "not run") == "moves":
+        # a verdict that a last bit of rounding moves is not a finding: never said as decided
+        moved = (f"not decided: under another rounding of the last bit its verdicts are "
+                 f"{r.perturbed_direction} and {r.perturbed_size}, here {r.direction} and "
+                 f"{r['size']}")
+        return claim_said("undecided", holds, fails, undecided, mark=mark, size=moved)
     if r.direction == "undecided":
         n = r.seeds_to_decide
         more = (f"about {n:.0f} seeds would decide it" if math.isfinite(n)
@@ -895,16 +962,38 @@ def said(table, name, mark="*", rig="as-built", with_size=True):
 DIGITS = 6
 
 
+#: The studies the ledger reads, and their runs under the rounding perturbation.
+STUDY_FILES = ("seed_study.csv", "baseline_study.csv", "variant_study.csv", "open_choices.csv")
+PERTURBED_FILES = tuple(n.replace(".csv", "_perturbed.csv") for n in STUDY_FILES)
+
+
 def from_files(folder):
     """:func:`ledger` of the study CSVs in ``folder`` (``seed_study.csv``,
-    ``baseline_study.csv`` and, if present, ``variant_study.csv``)."""
+    ``baseline_study.csv`` and, if present, ``variant_study.csv``), with their runs under the
+    rounding perturbation (:data:`PERTURBED_FILES`) where all of those are there; some of them
+    only is an error naming the missing (scripts/rounding_study.py writes them)."""
     folder = pathlib.Path(folder)
-    missing = [n for n in ("seed_study.csv", "baseline_study.csv") if not (folder / n).is_file()]
+    missing = [n for n in STUDY_FILES[:2] if not (folder / n).is_file()]
     if missing:
         raise ValueError(f"folder: {folder} has no {', '.join(missing)} (scripts/seed_study.py)")
-    read = lambda name: csv_tables.read_frame(folder / name)  # noqa: E731
-    variants = read("variant_study.csv") if (folder / "variant_study.csv").is_file() else None
-    return ledger(read("seed_study.csv"), read("baseline_study.csv"), variants)
+
+    def read(names):
+        return [csv_tables.read_frame(folder / n) if (folder / n).is_file() else None
+                for n in names]
+
+    studies = read(STUDY_FILES)
+    if studies[3] is not None:                # the perturbed run holds the judged choices only
+        studies[3] = studies[3][studies[3].seeds == "judge"]
+    here = [(folder / n).is_file() for n, s, study in zip(PERTURBED_FILES, STUDY_FILES, studies)
+            if s in STUDY_FILES[:2] or study is not None]
+    if any(here) and not all(here):
+        absent = [n for n in PERTURBED_FILES if not (folder / n).is_file()]
+        raise ValueError(f"folder: {folder} has some of the perturbed studies but not "
+                         f"{', '.join(absent)} (scripts/rounding_study.py)")
+    perturbed = read(PERTURBED_FILES) if all(here) else None
+    if perturbed is not None:
+        perturbed = [p if s is not None else None for p, s in zip(perturbed, studies)]
+    return ledger(*studies[:3], perturbed=perturbed, open_choices=studies[3])
 
 
 def write(table, path):
@@ -927,7 +1016,7 @@ def read(path):
         raise ValueError(f"{path}: expected the columns {', '.join(COLUMNS)}, got "
                          f"{', '.join(table.columns)}")
     bad = (sorted(set(table.direction) - set(DIRECTIONS)) + sorted(set(table["size"]) - set(SIZES))
-           + sorted(set(table.claim) - set(CLAIMS)))
+           + sorted(set(table.claim) - set(CLAIMS)) + sorted(set(table.rounding) - set(ROUNDING)))
     if bad:
         raise ValueError(f"{path}: unknown verdicts or claims: {bad}")
     stale = sorted({c for c, rev in zip(table.claim, table.revision) if rev != CLAIMS[c].revision})

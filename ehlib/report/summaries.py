@@ -15,8 +15,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..core.evaluation import EDGE
 from ..files import csv_tables
-from ..studies.kinds import ITERATIONS
+from ..studies.kinds import ITERATIONS, OPEN_CHOICES
 from . import ledger, paper
 from .ledger import median_interval
 from .prose import count, stability_said
@@ -433,3 +434,95 @@ def answer_parts(claims, ladder, baseline):
 def answer(claims, ladder, baseline):
     """:func:`answer_parts` as one paragraph."""
     return " ".join(answer_parts(claims, ladder, baseline))
+
+
+#: The choices a run makes, as the study rows record them (the columns that say what was
+#: chosen), with the figure of their margin.
+CHOICES = {"acceptance": (("accepted",), "slack_se"), "scaling": (("scaling",), None),
+           "structure": (("order", "window", "scheduling"), None), "delay": (("delay",), None)}
+
+
+def rounding_reach(study, perturbed, keys=("design", "seed", "stage")):
+    """How many of the choices a study's runs made a last bit of rounding moves: the rows of
+    ``study`` and of the same study run under the rounding perturbation (``perturbed``), joined
+    on ``keys``; one row a kind of choice (:data:`CHOICES`: the acceptance, the scaling, the
+    structure and the delay, of every iteration), with ``made`` (choices compared), ``moved``
+    (how many the perturbation made otherwise) and, for the acceptance, how many of the moved
+    were within :data:`~ehlib.core.evaluation.EDGE` standard errors of the other outcome in
+    either run (``near``: "within the noise", the book never quotes them as findings). Also the
+    median and 90th percentile over the iterations of the relative change of the RMS error in
+    force (``rms_moved_median``, ``rms_moved_p90``, on the ``acceptance`` row)."""
+    joined = study.merge(perturbed, on=list(keys), suffixes=("", "_perturbed"))
+    it = joined[joined.stage != "nominal"]
+    if it.empty:
+        raise ValueError("perturbed: no iteration rows in common with the study")
+    rows = []
+    for kind, (columns, margin) in CHOICES.items():
+        ran = it[columns[0]].notna() & it[f"{columns[0]}_perturbed"].notna()
+        moved = ran & np.any([it[c].fillna("").astype(str) != it[f"{c}_perturbed"].fillna(
+            "").astype(str) for c in columns], axis=0)
+        row = {"choice": kind, "made": int(ran.sum()), "moved": int(moved.sum())}
+        if margin is not None:
+            near = (it[margin] < EDGE) | (it[f"{margin}_perturbed"] < EDGE)
+            row["near"] = int((moved & near).sum())
+            change = (it.rms_error_um_perturbed / it.rms_error_um - 1).abs()
+            row.update(rms_moved_median=float(change.median()),
+                       rms_moved_p90=float(change.quantile(0.9)))
+        rows.append(row)
+    return pd.DataFrame(rows).set_index("choice")
+
+
+#: The columns of :func:`open_choices_summary`, one row a cell (seeds set, choice, scheduling,
+#: rig): medians over its seeds.
+OPEN_COLUMNS = ("seeds", "choice", "scheduling", "rig", "n", "did_1", "did_2", "kept",
+                "kept_max", "accepted_1", "accepted_2", "radius_1", "dc_learning_gain",
+                "b_ratio", "scaling_1")
+
+
+def open_choices_summary(study):
+    """The open-choices study (``data/open_choices.csv``) cell by cell, medians over the seeds:
+    ``did_1`` and ``did_2``, what each iteration's result did (its RMS error over the fresh
+    measurement of the nominal it was judged against: the design's own doing, no gate of ours),
+    ``kept`` and ``kept_max``, what was kept after two iterations (the nominal in force over the
+    baseline, RMS and maximum: what our gate let through), ``accepted_1``, ``accepted_2`` (on how
+    many seeds), ``radius_1`` (the first iteration's lifted radius on its own model),
+    ``dc_learning_gain``, ``b_ratio`` (of the first iteration's models,
+    :func:`ehlib.studies.jobs.mechanism_columns`) and ``scaling_1`` (its best scaling)."""
+    keys = ["seeds", "choice", "scheduling", "rig"]
+    rows = []
+    for key, g in study.groupby(keys, sort=False):
+        by = {st: t.set_index("seed") for st, t in g.groupby("stage")}
+        one, two, nom = by["iteration 1"], by["iteration 2"], by["nominal"]
+        rows.append(dict(zip(keys, key), n=len(nom),
+                         did_1=float((one.candidate_rms_um / one.check_rms_um).median()),
+                         did_2=float((two.candidate_rms_um / two.check_rms_um).median()),
+                         kept=float((two.rms_error_um / nom.rms_error_um).median()),
+                         kept_max=float((two.max_error_um / nom.max_error_um).median()),
+                         accepted_1=int(one.accepted.astype(str).eq("True").sum()),
+                         accepted_2=int(two.accepted.astype(str).eq("True").sum()),
+                         radius_1=float(one.spectral_radius.median()),
+                         dc_learning_gain=float(one.dc_learning_gain.median()),
+                         b_ratio=float(one.b_ratio.median()),
+                         scaling_1=float(one.scaling.median())))
+    return pd.DataFrame(rows, columns=list(OPEN_COLUMNS))
+
+
+def best_choices(summary, exclude=("as written", "no gate"), top=3):
+    """The single choices of the screening that did most for the paper's design: ranked by the
+    median, over its cells (every rig and scheduling of the ``screen`` set), of what was kept
+    after two iterations (``kept``), the best choice of each setting only (two values of m are
+    not combined). Returns the choice names, best first (at most ``top``)."""
+    s = summary[(summary.seeds == "screen") & ~summary.choice.isin(list(exclude))]
+    if s.empty:
+        raise ValueError("summary: no screened choices")
+    ranked = s.groupby("choice").kept.median().sort_values(kind="stable")
+    chosen, settings = [], set()
+    for choice in ranked.index:
+        fields = set(OPEN_CHOICES[choice])
+        if fields & settings:
+            continue
+        chosen.append(choice)
+        settings |= fields
+        if len(chosen) == top:
+            break
+    return chosen

@@ -30,7 +30,7 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from ..core import ident, lifted
+from ..core import ident, lifted, repetitive
 from ..core.harmonics import band_rms_hz
 from ..experiments.baseline import run_baseline
 from ..experiments.exact import exact_model
@@ -39,7 +39,8 @@ from ..rig import cam
 from ..rig.params import load_rig_parameters
 from ..rig.simulator import Rig, simulate
 from .engine import ONE_THREAD, map_rows
-from .kinds import (FP_COLUMNS, FP_CORE_TYPES, ITERATIONS, MAP_NOISE, RUNGS,
+from ..experiments.designs import settings_text
+from .kinds import (FP_COLUMNS, FP_CORE_TYPES, ITERATIONS, MAP_NOISE, OPEN_CHOICES, RUNGS,
                     SPECTRUM_BANDS_HZ, band_label)
 
 #: How the studies' CSVs store a float: nine significant digits, enough for a spectral radius
@@ -106,43 +107,70 @@ def prediction_columns(rep):
     return rows
 
 
-#: The scalings of the perturbed reference the paper's method tries (Figure 9), as the columns
-#: of :func:`scaling_columns` name them.
-SCALINGS = (0.25, 0.5, 0.75, 1.0)
+#: The scalings of the perturbed reference a study row keeps the result of (Figure 9): the
+#: paper's design tries 25-100%, the open-choices study a grid down to 5%
+#: (:data:`~ehlib.studies.kinds.FINE_SCALINGS`), as the columns of :func:`scaling_columns`
+#: name them.
+SCALINGS = (0.05, 0.1, 0.15, 0.25, 0.5, 0.75, 1.0)
 
 
 def scaling_columns(rep):
     """Figure 9 per seed: for each stage, the full-reference RMS error (µm) on the rig of each
-    scaling s of :data:`SCALINGS` the iteration ran (``rms_s25_um`` ... ``rms_s100_um``), NaN
-    where the scaling was not run or failed (and for the nominal and the learning design), and
-    the size of the perturbed reference at s = 1, ``r - x_nom`` about the iteration's nominal
+    scaling s of :data:`SCALINGS` the iteration ran (``rms_s5_um`` ... ``rms_s100_um``) and the
+    RMS error of the scaled perturbed reference, Figure 9's own measure (``prms_s5_um`` ...),
+    NaN where the scaling was not run or failed (and for the nominal and the learning design),
+    and the size of the perturbed reference at s = 1, ``r - x_nom`` about the iteration's nominal
     (``gap_rms_um``, ``gap_max_um``): a scaling s of it is a deviation of s times that size."""
-    names = [f"rms_s{round(100 * s)}_um" for s in SCALINGS] + ["gap_rms_um", "gap_max_um"]
+    tags = [round(100 * s) for s in SCALINGS]
+    names = ([f"rms_s{t}_um" for t in tags] + [f"prms_s{t}_um" for t in tags]
+             + ["gap_rms_um", "gap_max_um"])
     rows = [dict.fromkeys(names, float("nan"))]
     for it in rep.iterations:
         row = dict.fromkeys(names, float("nan"))
         gap = it.reference - it.data.x_nom
-        row["gap_rms_um"] = float(np.sqrt(np.mean(gap ** 2))) * 1e6
+        row["gap_rms_um"] = float(np.sqrt(np.mean(np.square(gap)))) * 1e6
         row["gap_max_um"] = float(np.max(np.abs(gap))) * 1e6
         for run in it.runs:
-            key = f"rms_s{round(100 * run.scaling)}_um"
-            if key in row and not run.diverged:
-                row[key] = run.full_metrics["rms"] * 1e6
+            tag = round(100 * run.scaling)
+            if f"rms_s{tag}_um" in row and not run.diverged:
+                row[f"rms_s{tag}_um"] = run.full_metrics["rms"] * 1e6
+                row[f"prms_s{tag}_um"] = run.perturbed_metrics["rms"] * 1e6
+        rows.append(row)
+    return rows
+
+
+def mechanism_columns(rep):
+    r"""What the normalisation of eq. (15) leaves of each iteration's model (issue 39), one dict
+    per stage (NaN for the nominal and a design without eq. 15): ``dc_learning_gain``, the median
+    over the points of the learning gain at DC, :math:`|B_j(1)|^2 / b_j`
+    (:func:`ehlib.core.repetitive.point_learning_gains`), and ``b_ratio``, the median over the
+    points of :math:`|B_j(1)| / \sum_i |b_{j,i}|` (its square root: how far each point's B
+    cancels at DC)."""
+    names = ("dc_learning_gain", "b_ratio")
+    rows = [dict.fromkeys(names, float("nan"))]
+    for it in rep.iterations:
+        row = dict.fromkeys(names, float("nan"))
+        if it.controller is not None:
+            model = it.controller.model
+            row["dc_learning_gain"] = float(np.median(repetitive.point_learning_gains(model)))
+            row["b_ratio"] = float(np.median(np.abs(model.B.sum(axis=1))
+                                             / np.abs(model.B).sum(axis=1)))
         rows.append(row)
     return rows
 
 
 def study_rows(rep):
     """A reproduction as the studies store it: the rows of its Table 1
-    (:meth:`~ehlib.experiments.procedure.Reproduction.table1`) with :func:`prediction_columns`
-    and :func:`scaling_columns` beside, ``certificate_radius``: a learning iteration's
+    (:meth:`~ehlib.experiments.procedure.Reproduction.table1`) with :func:`prediction_columns`,
+    :func:`scaling_columns` and :func:`mechanism_columns` beside, ``certificate_radius``: a learning iteration's
     convergence certificate on the validation model (:func:`ehlib.core.learning.certificate`;
     NaN for the other stages and designs), and ``validation_plant_radius``: the validation
     model's own open-loop radius (:func:`ehlib.core.lifted.plant_radius`; above 1 it is no
     stand-in for the stable rig)."""
     table = rep.table1()
     extra = pd.concat([pd.DataFrame(prediction_columns(rep)),
-                       pd.DataFrame(scaling_columns(rep))], axis=1)
+                       pd.DataFrame(scaling_columns(rep)),
+                       pd.DataFrame(mechanism_columns(rep))], axis=1)
     extra["certificate_radius"] = [float("nan")] + [
         float("nan") if it.certificate is None else float(it.certificate.radius)
         for it in rep.iterations]
@@ -348,3 +376,77 @@ def reproduce_many(jobs, client=None):
     return pd.concat(map_rows(_reproduce_table, jobs, client), ignore_index=True)
 
 
+
+
+# --------------------------------------------------------------------------------------------
+# The choices the paper leaves open, and the mechanism on the exact model
+
+def open_choice_job(job):
+    """One cell of the open-choices study: ``(seeds, choice, scheduling, rig, seed)`` -> the
+    study rows of the paper's design as written (``paper-<scheduling>``) with the one choice of
+    :data:`~ehlib.studies.kinds.OPEN_CHOICES` changed, on the rig, labelled, with ``settings``:
+    the ``--set`` list that gives it (``python -m ehlib reproduce --design paper-<scheduling>
+    --rig <rig> --seed <seed> <settings>`` reproduces the row)."""
+    seeds, choice, scheduling, rig, seed = job
+    overrides = OPEN_CHOICES[choice]
+    rep = reproduce(seed=seed, iterations=ITERATIONS, design=f"paper-{scheduling}",
+                    variant=rig, **overrides)
+    table = study_rows(rep).drop(columns=["scheduling"])
+    settings = " ".join(f"--set {s}" for s in settings_text(overrides))
+    return labelled(table, {"seeds": seeds, "choice": choice, "scheduling": scheduling,
+                            "rig": rig, "seed": int(seed), "settings": settings})
+
+
+#: The loops of eq. (15) the mechanism study solves on the exact model: the paper's (scheduled,
+#: Q of order 4), the time-invariant one on the model averaged over the period, and the
+#: scheduled one without Q.
+MECHANISM_LOOPS = ("scheduled", "averaged", "no Q")
+#: The degrees m of B the mechanism study fits the exact model with (n = 18).
+MECHANISM_DEGREES = (18, 17, 4)
+#: The scaling of the perturbed reference it solves for: the paper's best, 50%.
+MECHANISM_SCALING = 0.5
+
+
+def mechanism_job(job):
+    r"""One cell of the mechanism study: ``(rig, seed)`` -> one row per degree m of B
+    (:data:`MECHANISM_DEGREES`), scheduling and loop (:data:`MECHANISM_LOOPS`), labelled.
+
+    About the baseline's nominal of the seed (its steady state on the 11.4 mm cam), the rig's
+    exact linearisation in the paper's per-point ARX form (n = 18, degree m, its own delay:
+    :func:`ehlib.experiments.exact.exact_model`): ``delay``; ``dc_learning_gain`` and ``b_ratio``
+    (medians over the points of :math:`|B_j(1)|^2/b_j` and :math:`|B_j(1)|/\sum|b_{j,i}|`, of
+    the model the loop is designed on); the loop's fixed point for the perturbed reference
+    ``0.5 (r - x_nom)`` on that model (:func:`ehlib.core.lifted.repetitive_fixed_point`: where
+    the offline simulation ends), its error ``fixed_point_um`` (RMS) and ``fixed_point_share``
+    (over the reference's RMS); and the loop's lifted radius on that model (eq. 16,
+    ``radius``: whether the simulation gets there)."""
+    rig, seed = job
+    baseline = run_baseline(seed=seed, variant=rig)
+    case = baseline.case(11.4)
+    r_delta = MECHANISM_SCALING * (case.reference - case.x_nom)
+    size = float(np.sqrt(np.mean(np.square(r_delta))))
+    rows = []
+    for m in MECHANISM_DEGREES:
+        exact, _ = exact_model(case.in_nom, variant=rig, na=18, nb=m)
+        averaged = ident.PeriodicARXModel.from_lti(exact.mean_model(), exact.period)
+        for scheduling in ("output", "input"):
+            loops = {"scheduled": (exact, 4), "averaged": (averaged, 4), "no Q": (exact, 0)}
+            for name in MECHANISM_LOOPS:
+                plant, q_order = loops[name]
+                controller = repetitive.RepetitiveController(plant, q_order=q_order,
+                                                             scheduling=scheduling)
+                row = {"m": m, "scheduling": scheduling, "loop": name, "delay": plant.delay,
+                       "dc_learning_gain": float(np.median(
+                           repetitive.point_learning_gains(plant))),
+                       "b_ratio": float(np.median(np.abs(plant.B.sum(axis=1))
+                                                  / np.abs(plant.B).sum(axis=1))),
+                       "radius": lifted.lifted_stability(controller).spectral_radius,
+                       "reference_um": size * 1e6}
+                try:
+                    fp = lifted.repetitive_fixed_point(controller, r_delta)
+                    row.update(fixed_point_um=fp.error_rms * 1e6,
+                               fixed_point_share=fp.error_rms / size)
+                except ValueError:
+                    row.update(fixed_point_um=float("nan"), fixed_point_share=float("nan"))
+                rows.append(row)
+    return labelled(pd.DataFrame(rows), {"rig": rig, "seed": int(seed)})

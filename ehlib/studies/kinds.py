@@ -13,7 +13,13 @@ The kinds are ``python -m ehlib study KIND`` (:mod:`ehlib.studies.runs` runs the
 * ``band`` -- the learning band of the headline design;
 * ``diagnosis`` -- the paper's design as written, rung by rung from the rig's exact
   linearisation to the paper's noisy identification (:data:`RUNGS`);
-* ``fp-spread`` -- Table 1 under other sets of BLAS kernels (the reproduction notes).
+* ``fp-spread`` -- Table 1 under other sets of BLAS kernels (the reproduction notes);
+* ``open-choices`` -- the paper's design as written with one choice the paper leaves open
+  changed at a time (:data:`OPEN_CHOICES`), on every rig variant under both readings of its
+  scheduling: screened on :data:`SCREEN_SEEDS`, the choices the book quotes judged on
+  :data:`SEEDS`;
+* ``mechanism`` -- what eq. (15) and its fixed point do on the rig's exact linearisation about
+  the baseline, per rig variant and seed (chapter 7's mechanism table).
 """
 from __future__ import annotations
 
@@ -26,8 +32,26 @@ from ..experiments.designs import DESIGNS as REGISTRY
 from ..experiments.designs import LEARNING_BAND
 from ..rig.params import rig_variants
 
-#: The seeds of the seed study: every design and every ablation is run on all of them.
-SEEDS = tuple(range(20))
+#: The seeds of the seed study, the claims ledger's: every design and every ablation is run on
+#: all of them, and no setting of any design was chosen on them (:data:`CHOSEN_ON` says which
+#: seeds each setting was chosen on). The chapters show the first, one draw of the rig's noise.
+SEEDS = tuple(range(200, 220))
+#: The seed the chapters run and show: the first of the ledger's.
+SHOWN_SEED = SEEDS[0]
+#: Which seeds decided which setting: every seed a choice was made on, so that the ledger's are
+#: disjoint from all of them (issue 39).
+CHOSEN_ON = {
+    "the headline design's settings (order 2, window 3, mu, steps, trials, holds, online gain "
+    "and forgetting, the evaluation lengths)": tuple(range(20)),
+    "the headline design's learning band (cam harmonics 0-20)": tuple(range(10)),
+    "the modified method's candidate structures and criterion": tuple(range(10)),
+    "the paper-matched rig's three parameters (its scan)": (0, 1, 2),
+    "the combinations of open choices the open-choices study judges": tuple(range(5)),
+}
+#: The seeds a setting was checked on, not chosen on: the band's fresh seeds and the
+#: paper-matched rig's check (chapter 10).
+CHECKED_ON = {"the headline design's learning band": tuple(range(1000, 1010)),
+              "the paper-matched rig": tuple(range(100, 120))}
 #: The compared designs: the paper's design as written under each reading of its scheduling, the
 #: modified method and the headline design.
 DESIGNS = ("paper-output", "paper-input", "modified-structure", "learning")
@@ -108,16 +132,81 @@ VARIANT_SEEDS = SEEDS
 #: * ``exact`` -- eq. (15) and its feedforward designed on the rig's exact linearisation about
 #:   each iteration's nominal, in the identified model's structure (what only a simulator has,
 #:   ehlib.experiments.exact): the method's own limit on this rig;
+#: * ``exact-averaged`` -- the same on the exact model averaged over the period: the
+#:   time-invariant eq. (15) (issue 39: its fixed point leaves far less error than the
+#:   scheduled one's);
+#: * ``exact-no-q`` -- the scheduled eq. (15) on the exact model without Q (its fixed point
+#:   leaves no error on the model; input-scheduled it is unstable);
 #: * ``noise-free-400``, ``noise-free-100`` -- order 18 identified from runs of the rig without
 #:   its noise, quantisation, ripple and drift, over 400 and 100 revolutions;
 #: * ``as-written`` -- the paper's design as written (100 revolutions, with the rig's noise).
 RUNGS = {"exact": {"model": "exact"},
+         "exact-averaged": {"model": "exact-averaged"},
+         "exact-no-q": {"model": "exact", "q_order": 0},
          "noise-free-400": {"identification": "noise-free", "m_cycle": 400},
          "noise-free-100": {"identification": "noise-free", "m_cycle": 100},
          "as-written": {}}
 DIAGNOSIS_SCHEDULINGS = ("output", "input")
 DIAGNOSIS_RIGS = ("as-built", "paper-matched")
 DIAGNOSIS_SEEDS = SEEDS
+
+
+#: The open-choices study's grid of scalings, down to 5% (the paper's: 25-100%).
+FINE_SCALINGS = (0.05, 0.1, 0.15, 0.25, 0.5, 0.75, 1.0)
+#: The choices the paper leaves open (issue 39), each the settings that change the paper's design
+#: as written (``paper-output``, ``paper-input``) in that one choice; ``as written`` changes none.
+#: m is the degree of B (eq. 8 fixes n = 18 and leaves m open); d the delay of eq. (3).
+OPEN_CHOICES = {
+    "as written": {},
+    **{f"m={m}": {"nb": m} for m in (0, 1, 2, 4, 8, 17)},
+    "m=17, d=1": {"nb": 17, "delay": 1},
+    "offline 1 revolution": {"feedforward": 1},
+    "offline 20 revolutions": {"feedforward": 20},
+    "offline fixed point": {"feedforward": "fixed-point"},
+    "online 0 revolutions": {"cycles": 0},
+    "online 600 revolutions": {"cycles": 600},
+    "memory from the feedforward": {"memory": "feedforward"},
+    "scalings 5-100%": {"scalings": FINE_SCALINGS},
+    "delay structural": {"delay": "structural"},
+    "delay 1": {"delay": 1},
+    "best by the perturbed reference": {"best_by": "perturbed"},
+    "no gate": {"gate": "none"},
+}
+#: The best choices of the screening together: the three single choices that kept the most
+#: (:func:`ehlib.report.summaries.best_choices`: the lowest median over the screened cells of
+#: the error kept after two iterations over the baseline's, one value a setting), the best two
+#: and all three, chosen on :data:`SCREEN_SEEDS` and judged on the ledger's seeds.
+COMBINED = {"m=1, scalings 5-100%": {"nb": 1, "scalings": FINE_SCALINGS},
+            "m=1, scalings 5-100%, offline 20 revolutions": {"nb": 1, "scalings": FINE_SCALINGS,
+                                                             "feedforward": 20}}
+OPEN_CHOICES.update(COMBINED)
+#: The seeds every choice is screened on (5: enough to see a large effect, not to judge one).
+SCREEN_SEEDS = tuple(range(5))
+#: The choices the book quotes, judged on the ledger's seeds (:data:`SEEDS`): the degree m of B
+#: (the screening's best, 1; the 4 of issue 39's probe; 17, and 17 with d = 1, the readings of
+#: eqs. 9-10 and of a zero-order hold), the offline simulation run to its fixed point, the
+#: scalings down to 5%, the paper's procedure without our gates, and the combined choices.
+#: The design as written is the variant study's (the same runs).
+JUDGED_CHOICES = ("m=1", "m=4", "m=17", "m=17, d=1", "offline fixed point", "scalings 5-100%",
+                  "no gate", *COMBINED)
+OPEN_SCHEDULINGS = ("output", "input")
+OPEN_RIGS = VARIANTS
+
+
+def open_choice_jobs(choices=tuple(OPEN_CHOICES), schedulings=OPEN_SCHEDULINGS, rigs=OPEN_RIGS,
+                     seeds=SCREEN_SEEDS, judged=JUDGED_CHOICES, judge_seeds=SEEDS):
+    """The open-choices study's jobs ``(set, choice, scheduling, rig, seed)``, in file order:
+    every choice on the screening seeds (set ``screen``), then the judged ones on the ledger's
+    (set ``judge``)."""
+    return ([("screen", c, sch, r, int(s)) for c in choices for sch in schedulings for r in rigs
+             for s in seeds]
+            + [("judge", c, sch, r, int(s)) for c in judged for sch in schedulings for r in rigs
+               for s in judge_seeds])
+
+
+#: The mechanism study's rigs and seeds (the ledger's).
+MECHANISM_RIGS = VARIANTS
+MECHANISM_SEEDS = SEEDS
 
 
 def map_cells():
@@ -182,6 +271,12 @@ def _ints(option, default, help, empty=False):
 
 def _names(option, default, known, help):
     return Axis(option, tuple(default), lambda text, o: read_names(text, o, tuple(known)), help)
+
+
+def _names_or_none(option, default, known, help):
+    def read(text, o):
+        return [] if text.strip() == "none" else read_names(text, o, tuple(known))
+    return Axis(option, tuple(default), read, help)
 
 
 def _positive(option, default, help):
@@ -277,6 +372,28 @@ KINDS = {k.name: k for k in [
                     for v in a["--rigs"] for s in a[SEEDS_OPTION]],
          lambda j: {"rung": j[0], "scheduling": j[1], "rig": j[2], "seed": j[3]},
          "diagnosis_study.csv", "the paper's design diagnosed rung by rung (chapter 7)"),
+    Kind("open-choices",
+         (_names_or_none("--choices", tuple(OPEN_CHOICES), tuple(OPEN_CHOICES),
+                 "the open choices screened (changed one at a time from the paper's design as "
+                 "written)"),
+          _names("--schedulings", OPEN_SCHEDULINGS, MAP_SCHEDULINGS,
+                 "scheduling conventions of eq. (15)"),
+          _names("--rigs", OPEN_RIGS, _RIG_NAMES, "rig variants"),
+          _ints(SEEDS_OPTION, SCREEN_SEEDS, "the seeds every choice is screened on"),
+          _names_or_none("--judge", JUDGED_CHOICES, tuple(OPEN_CHOICES),
+                         "the choices judged on the ledger's seeds (none: no judged set)"),
+          _ints("--judge-seeds", SEEDS, "the ledger's seeds the quoted choices are judged on")),
+         lambda a: open_choice_jobs(a["--choices"], a["--schedulings"], a["--rigs"],
+                                    a[SEEDS_OPTION], a["--judge"], a["--judge-seeds"]),
+         lambda j: {"set": j[0], "choice": j[1], "scheduling": j[2], "rig": j[3], "seed": j[4]},
+         "open_choices.csv",
+         "the paper's design with one open choice changed at a time, on every rig (chapter 7)"),
+    Kind("mechanism",
+         (_names("--rigs", MECHANISM_RIGS, _RIG_NAMES, "rig variants"),
+          _ints(SEEDS_OPTION, MECHANISM_SEEDS, "seeds")),
+         lambda a: [(r, s) for r in a["--rigs"] for s in a[SEEDS_OPTION]],
+         lambda j: {"rig": j[0], "seed": j[1]}, "mechanism.csv",
+         "eq. (15) and its fixed point on the rig's exact linearisation (chapter 7)"),
     Kind("fp-spread",
          (_names("--core-types", FP_CORE_TYPES, FP_CORE_TYPES,
                  "OpenBLAS kernel sets (own: the CPU's choice)"),

@@ -42,7 +42,9 @@ RUNNERS = {"seeds": (jobs.seed_job, jobs.csv_text),
            "order-map": (jobs.map_job, jobs.csv_text),
            "band": (jobs.band_set_job, jobs.csv_text),
            "diagnosis": (jobs.diagnosis_job, jobs.csv_text),
-           "fp-spread": (jobs.fp_job, jobs.fp_csv_text)}
+           "fp-spread": (jobs.fp_job, jobs.fp_csv_text),
+           "open-choices": (jobs.open_choice_job, jobs.csv_text),
+           "mechanism": (jobs.mechanism_job, jobs.csv_text)}
 
 
 class Refused(ValueError):
