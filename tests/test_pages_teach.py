@@ -116,3 +116,37 @@ def test_no_glued_text_carries_raw_markdown(path):
     raw = {name: text for name, text in _glued_texts(path).items()
            if isinstance(text, str) and ("*" in text or "`" in text)}
     assert not raw, raw
+
+
+_GLUE_AT_START = __import__("re").compile(r"^\{glue:text\}`(?:[^`:]+?::)?(\w+)(?::[^`]*)?`")
+
+
+def empty_openings(path):
+    """``(cell, name)`` for each Markdown paragraph of a notebook that opens with glued text
+    whose value is empty (the page shows the paragraph with nothing before its next words)."""
+    import ast as _ast
+
+    nb = json.loads((ROOT / path).read_text(encoding="utf-8"))
+    glue = _glued_texts(path)
+    out = []
+    for k, cell in enumerate(nb["cells"]):
+        if cell["cell_type"] != "markdown":
+            continue
+        for paragraph in "".join(cell["source"]).split("\n\n"):
+            m = _GLUE_AT_START.match(paragraph.strip())
+            if not m or m.group(1) not in glue:
+                continue
+            try:
+                value = _ast.literal_eval(glue[m.group(1)])
+            except (ValueError, SyntaxError):
+                value = glue[m.group(1)]
+            if isinstance(value, str) and not value.strip():
+                out.append((k, m.group(1)))
+    return out
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
+def test_no_paragraph_opens_with_empty_glued_text(path):
+    """A sentence glued in only when it has something to say (``rows_shared``) must not open a
+    paragraph: when it is empty the paragraph opens with a gap (issue 40)."""
+    assert not empty_openings(path), empty_openings(path)

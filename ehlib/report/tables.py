@@ -8,11 +8,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 import pandas as pd
 
+from ..core import harmonics
 from ..core.evaluation import EDGE
 from ..core.repetitive import learning_gain
+from ..files import csv_tables
+from . import ledger
 from .ledger import CLAIMS, CRITERIA_FILE
 
 DASH = "–"
@@ -77,6 +79,50 @@ def glue_numbers(values, decimals=0):
             value = float(f"{value:.{GLUE_DIGITS}g}")
         glue(name, value, display=False)
         print(f"{name} = {_text(value, d)}")
+
+
+#: The statistics :func:`glue_from` takes of a study's column over the rows it selects.
+STATISTICS = {"median": np.median, "min": np.min, "max": np.max, "mean": np.mean,
+              "count": len, "sum": np.sum, "only": None}
+#: The suffix of the glued record that says where a number came from.
+SOURCE = "__from"
+
+
+def sourced(study, query, column, statistic="median", scale=1.0):
+    """``statistic`` of ``column`` over the rows of the committed study ``data/<study>.csv``
+    that ``query`` selects (:meth:`pandas.DataFrame.query`; "" selects every row), times
+    ``scale``: the number :func:`glue_from` glues and ``tests/test_glue_sources.py`` re-reads.
+    ``"only"`` is the one value of a single selected row (an error unless exactly one)."""
+    if statistic not in STATISTICS:
+        raise ValueError(f"statistic: expected one of {', '.join(STATISTICS)}, got {statistic!r}")
+    path = csv_tables.DATA_DIR / f"{study}.csv"
+    if not path.is_file():
+        raise ValueError(f"study: no study {study!r} ({path} is missing)")
+    table = csv_tables.read_frame(path)
+    rows = table.query(query) if query else table
+    if column not in rows.columns:
+        raise ValueError(f"column: {study} has no column {column!r}")
+    values = rows[column].dropna().to_numpy(float) if statistic != "count" else rows[column]
+    if statistic == "only":
+        if len(values) != 1:
+            raise ValueError(f"query: {query!r} selects {len(values)} values of {column!r} in "
+                             f"{study}, not one")
+        return float(values[0]) * scale
+    if not len(values) and statistic != "count":
+        raise ValueError(f"query: {query!r} selects no value of {column!r} in {study}")
+    return float(STATISTICS[statistic](values)) * scale
+
+
+def glue_from(name, study, query, column, statistic="median", scale=1.0, decimals=0):
+    """Glue the number :func:`sourced` gives, and beside it, as ``<name>__from``, where it came
+    from (``study | query | column | statistic | scale``): issue 40's check that a sentence
+    states of a number the iteration, rung and rig its data have (``tests/test_glue_sources.py``
+    re-reads every such number from its source, and a name that says ``it1``, a rung or a rig
+    must have a query that says so too). Returns the number."""
+    value = sourced(study, query, column, statistic, scale)
+    glue_numbers({name: value}, decimals={name: decimals})
+    glue_numbers({name + SOURCE: f"{study} | {query} | {column} | {statistic} | {scale!r}"})
+    return value
 
 
 def decision_sentence(iteration):
@@ -171,14 +217,18 @@ def decimals_apart(values, threshold, fewest=2, most=6):
     return most
 
 
-def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels=None):
+def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels=None,
+                changes=("",)):
     """Rows of the claims ledger (:func:`ehlib.report.ledger.read`) as a reader meets them: the claim,
     the design (``labels`` maps a design to its name in the chapter), the seeds that count for
     the claim, the median of the per-seed quantity and its exact interval, the range over the
-    seeds, the paper's value of the same quantity and the two verdicts. Returns
-    ``(table, constant)`` as :func:`drop_constant` does: what every row shares is for the prose
-    to say once."""
+    seeds, the paper's value of the same quantity and the two verdicts. ``changes``: the open
+    choices whose rows are shown ("" the design as named; None every one, in a column).
+    Returns ``(table, constant)`` as :func:`drop_constant` does: what every row shares is for
+    the prose to say once."""
     t = claims
+    if changes is not None:
+        t = t[t.change.fillna("").isin(list(changes))]
     if claim_ids is not None:
         t = t[t.claim.isin(list(claim_ids))]
     if designs is not None:
@@ -194,6 +244,8 @@ def ledger_rows(claims, claim_ids=None, designs=None, rigs=("as-built",), labels
         "claim": t.claim,
         "design": [labels.get(d, d) for d in t.design],
         **({"rig": t.rig} if rigs is None or len(rigs) > 1 else {}),
+        **({"open choice": t.change.fillna("").replace("", "as written")}
+           if changes is None or len(changes) > 1 else {}),
         "counts on": [f"{h}/{n}" for h, n in zip(t.holds, t.seeds)],
         "median": [_text(v, k) for v, k in zip(t["median"], d)],
         "interval": [f"{_text(a, k)} to {_text(b, k)}" for a, b, k in zip(t.ci_low, t.ci_high, d)],
@@ -271,7 +323,8 @@ def verdict_matrix(claims, designs, rig="as-built", column="direction"):
     """The ledger's verdicts (``column``: ``direction`` or ``size``) as a matrix: one row a
     claim, one column per design of ``designs`` (design -> column name); a dash where the claim
     is not tested for a design."""
-    t = claims[claims.rig == rig]
+    t = ledger.named(claims)
+    t = t[t.rig == rig]
     out = pd.DataFrame(index=pd.unique(t.claim))
     for design, name in designs.items():
         d = t[t.design == design].set_index("claim")[column]
@@ -378,7 +431,8 @@ def variant_facts(facts):
 def verdicts_by_rig(claims, claim_ids, column="direction"):
     """The ledger's verdicts (``column``) per rig: one row per (claim, design) of ``claim_ids``
     tested on the rig variants, one column a rig."""
-    t = claims[claims.claim.isin(list(claim_ids))]
+    t = ledger.named(claims)
+    t = t[t.claim.isin(list(claim_ids))]
     out = t.pivot_table(index=["claim", "design"], columns="rig", values=column,
                         aggfunc="first", sort=False)
     rigs = [r for r in pd.unique(t.rig)]
@@ -395,8 +449,7 @@ def error_harmonics(baseline, top=3):
     rows = {}
     for case in baseline.cases:
         e = case.nominal_error
-        harm = 2 * np.abs(np.fft.rfft(e)) / e.size
-        strong = np.sort(np.argsort(harm)[::-1][:top])
+        strong, harm = harmonics.strongest(e, top)
         lam = learning_gain(baseline.model.B, 2 * np.pi * strong / e.size)
         rows[f"{case.amplitude * 1e3:.1f} mm"] = {
             "largest error at j": str(int(np.argmax(np.abs(e)))),
