@@ -301,3 +301,15 @@ def test_every_public_function_has_its_wrong_argument():
                 public.add(f"{name.split('.')[-1]}.{attr}")
     assert public - set(CASES) == set(), "public functions without a wrong-argument test"
     assert set(CASES) - public == set(), "cases for functions that are not public"
+
+
+@pytest.mark.parametrize("command", sorted(__import__("ehlib.cli", fromlist=["COMMANDS"]).COMMANDS))
+def test_every_command_prints_its_help(command, capsys):
+    """``--help`` of every command prints and exits 0: argparse formats help with ``%``, so a
+    help text naming ``scalings 5-100%`` once made ``study --help`` a traceback."""
+    from ehlib.cli import main
+
+    with pytest.raises(SystemExit) as stop:
+        main([command, "--help"])
+    assert stop.value.code == 0
+    assert "usage:" in capsys.readouterr().out

@@ -25,12 +25,12 @@ def parser(name="study"):
     """The argument parser of ``study``: its kinds and every kind's axes (the defaults are the
     values each committed file was made with)."""
     p = argparse.ArgumentParser(prog="python -m ehlib study", description=COMMANDS["study"][1])
-    p.add_argument("kind", choices=list(KINDS), help="; ".join(
-        f"{k.name}: {k.summary} (data/{k.file})" for k in KINDS.values()))
+    p.add_argument("kind", choices=list(KINDS), help=_escaped("; ".join(
+        f"{k.name}: {k.summary} (data/{k.file})" for k in KINDS.values())))
     for option, kinds in axis_options().items():
         axes = [(kind, a) for kind in kinds for a in KINDS[kind].axes if a.option == option]
-        p.add_argument(option, default=None, metavar="VALUES", help="; ".join(
-            f"{kind}: {a.help} (default {format_values(a.default)})" for kind, a in axes))
+        p.add_argument(option, default=None, metavar="VALUES", help=_escaped("; ".join(
+            f"{kind}: {a.help} (default {format_values(a.default)})" for kind, a in axes)))
     p.add_argument("--out", required=True, help="folder of the run: study.json, one record "
                                                 "a finished job, study.csv")
     p.add_argument("--scheduler", default=None,
@@ -40,6 +40,12 @@ def parser(name="study"):
                    help=f"worker processes of the local cluster (default: the cores, {cores()})")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
+
+
+def _escaped(text):
+    """``text`` as argparse help: its own ``%`` (``scalings 5-100%``) doubled, since argparse
+    formats help strings with ``%``."""
+    return text.replace("%", "%%")
 
 
 def run(name, argv):
