@@ -1,7 +1,8 @@
 """The README's "Results at a glance", written from the committed data: the answer to "does the
-paper reproduce?" (:func:`ehlib.report.summaries.answer_parts`), the ledger's two verdicts for the main
-designs, Table 1 for seed 0 beside the medians over the seeds, and what the modified method
-changes. It replaces the text between the README's two result markers; ``tests/test_readme.py``
+paper reproduce?" (:func:`ehlib.report.summaries.answer_text`) and its table of what each design
+did and what was kept on each rig (:func:`ehlib.report.summaries.answer_table`), the ledger's two
+verdicts for the main designs, Table 1 for the seed the book shows beside the medians over the
+seeds, and what the modified method changes. It replaces the text between the README's two result markers; ``tests/test_readme.py``
 fails when the README's section is not what this script writes from the committed data.
 
 Run after the studies and the ledger: ``python scripts/readme_results.py``
@@ -11,6 +12,7 @@ import sys
 
 from ehlib.experiments import designs
 from ehlib.report import ledger, paper, summaries, tables
+from ehlib.studies.kinds import SHOWN_SEED
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BEGIN = "<!-- results: begin (scripts/readme_results.py writes this section) -->"
@@ -42,33 +44,66 @@ def verdict_table(claims):
     return "\n".join(rows)
 
 
+def markdown_table(frame):
+    """A text DataFrame as a Markdown table, its index as the first column."""
+    rows = ["| | " + " | ".join(frame.columns) + " |", "|---|" + "---|" * len(frame.columns)]
+    rows += [f"| {i} | " + " | ".join(frame.loc[i]) + " |" for i in frame.index]
+    return "\n".join(rows)
+
+
 def table1(study):
-    """Table 1: the paper's numbers, then per design seed 0's (the book's chapters 6-7) and the
-    median over the seeds of the nominal in force after each stage, max / RMS µm."""
+    """Table 1: the paper's numbers, then per design the shown seed's (the book's chapters 6-7)
+    and the median over the seeds of the nominal in force after each stage, max / RMS µm."""
     cases = {"nominal": "nominal 11.4", "iteration 1": "after 1st", "iteration 2": "after 2nd"}
-    rows = ["| stage | paper | " + " | ".join(f"{n}: seed 0; median" for n in DESIGNS.values())
+    rows = ["| stage | paper | " + " | ".join(f"{n}: seed {SHOWN_SEED}; median"
+                                              for n in DESIGNS.values())
             + " |", "|---|---|" + "---|" * len(DESIGNS)]
     for stage, case in cases.items():
         cells = [_pair(paper.value("max_error", case), paper.value("rms_error", case))]
         for design in DESIGNS:
             g = study[(study.design == design) & (study.stage == stage)]
-            zero = g[g.seed == 0].iloc[0]
+            zero = g[g.seed == SHOWN_SEED].iloc[0]
             cells.append(f"{_pair(zero.max_error_um, zero.rms_error_um)}; "
                          f"{_pair(g.max_error_um.median(), g.rms_error_um.median())}")
         rows.append(f"| {tables.stage_label(stage)} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
 
 
+def rounding_said(claims, study):
+    """What a last bit of rounding moves, from the studies run under the perturbation
+    (:func:`ehlib.report.summaries.rounding_reach`) and the ledger's ``rounding`` column."""
+    if (claims.rounding == "not run").any():
+        return "The studies under the rounding perturbation have not been run for every row."
+    reach = summaries.rounding_reach(study, summaries.read("seed_study_perturbed"))
+    a = reach.loc["acceptance"]
+    moved = int((claims.rounding == "moves").sum())
+    return (f"**A last bit of rounding.** Every study is run again with every elementary "
+            f"function's result moved by one unit in the last place "
+            f"(`EHLIB_ROUNDING=perturbed`): each seed is then another draw of the rig's noise. "
+            f"It changed {a.moved} of the seed study's {a.made} acceptance decisions "
+            f"({a.near} of them within the noise of their threshold) and the RMS error in "
+            f"force by a median of {100 * a.rms_moved_median:.2g}%; {moved} of the ledger's "
+            f"{len(claims)} rows change a verdict, and the book says each of those as not "
+            f"decided.")
+
+
 def section():
     """The README's results section, from the committed data (without its markers)."""
     claims, study = ledger.load(), summaries.read("seed_study")
-    ladder, baseline = summaries.read("paper_diagnosis"), summaries.read("baseline_study")
-    seeds = int(claims.seeds.min())
+    seeds = int(ledger.named(claims).seeds.min())
     changes = "\n".join(f"- {c}" for c in designs.MODIFIED)
-    answer = "\n".join(f"- {part}" for part in summaries.answer_parts(claims, ladder, baseline))
-    return f"""**Does the paper reproduce?**
+    answer = summaries.answer_text(claims, summaries.read("mechanism"))
+    return f"""**Does the paper reproduce?** {answer}
 
-{answer}
+What each design did and what was kept, rig by rig: the first iteration's result over the nominal
+it started from, measured afresh, then the error in force after two iterations over the
+baseline's (RMS, medians over {seeds} seeds; below 1 is better). The acceptance test that decides
+what is kept is ours, not the paper's. m is the degree of B in eq. (8), which the paper leaves
+open; the book's design as written uses m = 18 (chapter "When the paper's design works").
+
+{markdown_table(summaries.answer_table(claims))}
+
+{rounding_said(claims, study)}
 
 **How each claim is judged.** Every claim of the paper is tested over {seeds} seeds of the
 simulated rig by a criterion on a per-seed quantity, kept with every revision and its reason in
@@ -88,8 +123,8 @@ as-built rig:
 {verdict_table(claims)}
 
 Table 1 (maximum / RMS tracking error of a revolution on the full 11.4 mm reference, µm; the
-book's Sections 6 and 7): the nominal in force after each stage, for seed 0 (the book's chapters)
-and the median over the {seeds} seeds. The first row is the baseline, the time-invariant design
+book's Sections 6 and 7): the nominal in force after each stage, for seed {SHOWN_SEED} (the book's
+chapters, one draw of the rig's noise) and the median over the {seeds} seeds. The first row is the baseline, the time-invariant design
 of Section 3 with its repetitive controller running (the paper's "nominal response"):
 
 {table1(study)}

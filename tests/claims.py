@@ -288,6 +288,8 @@ class Comparison:
         old, new = float(old_text), float(new_text)
         if math.isnan(old) and math.isnan(new):
             return
+        if abs(new - old) <= self.tolerance(quantity, old_text, old):
+            return                              # it did not move: as a finding would not
         row = self.spread(quantity)
         if row is None:
             self.problems.append(f"{label or quantity}: one draw, and tests/draw_spreads.csv has "

@@ -72,7 +72,11 @@ def _reproduction(accepted=(True, True, False)):
                           "max_error_um": [160.0, 60.0, 58.0][:len(accepted)],
                           "rms_error_um": [58.0, 25.0, 24.0][:len(accepted)]})
     errors = [_signal(1.5 / (k + 1), 2 * k) for k in range(len(accepted))]
-    return types.SimpleNamespace(table1=lambda: table, full_errors=lambda: errors)
+    its = [types.SimpleNamespace(index=k, reference=np.zeros(N),
+                                 candidate=types.SimpleNamespace(output=_signal(1.2 / k, k)))
+           for k in range(1, len(accepted))]
+    return types.SimpleNamespace(table1=lambda: table, full_errors=lambda: errors,
+                                 iterations=its)
 
 
 def _periodic_model(na=3, nb=5, seed=0):
@@ -166,7 +170,16 @@ def _drawings():
                             "modified-structure": "modified", "learning": "headline",
                             "baseline": "baseline"}),
         "diagnosis_ladder": lambda: plots.diagnosis_ladder(_ladder()),
+        "scaling_over_seeds": lambda: plots.scaling_over_seeds(
+            summaries.read("seed_study"), "paper-input"),
+        "choices_heatmap": lambda: plots.choices_heatmap(_choices()),
+        "decides_scatter": lambda: plots.decides_scatter(_choices()),
     }
+
+
+def _choices():
+    """The open-choices study's summary, as chapter 7's second page draws it."""
+    return summaries.open_choices_summary(summaries.read("open_choices"))
 
 
 def _ladder():

@@ -36,11 +36,12 @@ def sources(path):
     return out
 
 
-def mismatches(name, query):
-    """What ``name`` states that ``query`` does not select."""
+def mismatches(name, query, column=""):
+    """What ``name`` states that ``query`` does not select (an iteration may be stated by the
+    column instead: ``it1_ratio_median`` of a summary with one row per rung)."""
     out = []
     for pattern, stage in ITERATIONS.items():
-        if re.search(pattern, name) and stage not in query:
+        if re.search(pattern, name) and stage not in query and not re.search(pattern, column):
             out.append(stage)
     for token, rung in RUNG_TOKENS.items():
         if re.search(rf"(?:^|_){token}(?:_|$)", name) and f"'{rung}'" not in query:
@@ -58,7 +59,7 @@ def test_every_sourced_number_is_what_its_source_gives_and_says_what_it_selects(
         fresh = tables.sourced(study, query, column, statistic, scale)
         if not abs(fresh - value) <= 1e-5 * max(abs(fresh), 1e-12):
             problems.append(f"{name}: glued {value}, its source gives {fresh}")
-        said = mismatches(name, query)
+        said = mismatches(name, query, column)
         if said:
             problems.append(f"{name} says {', '.join(said)}; its query selects {query!r}")
     assert not problems, "\n".join(problems)
@@ -69,3 +70,5 @@ def test_the_check_catches_a_name_against_its_query():
         == ["iteration 1"]
     assert mismatches("r1_sized", "rig == 'as-built'") == ["sized"]
     assert not mismatches("exact_it2_rms", "rung == 'exact' & stage == 'iteration 2'")
+    assert not mismatches("ladder_exact_it1", "rung == 'exact'", "it1_ratio_median")
+    assert mismatches("ladder_exact_it1", "rung == 'exact'", "it2_ratio_median") == ["iteration 1"]

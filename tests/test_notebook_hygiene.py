@@ -146,22 +146,33 @@ def test_machine_path_pattern(text, machine):
 
 #: A code cell a reader sees holds at most this many lines, none wider than the page.
 CELL_LINES, CELL_WIDTH = 15, 100
+#: The one cell tagged ``procedure`` (chapter 6: one iteration of ``run_iteration`` in library
+#: calls, which issue 40 asks to see whole, in one cell) may hold this many.
+PROCEDURE_TAG, PROCEDURE_LINES = "procedure", 30
 
 
-def _visible_code(nb):
+def _visible_code(nb, with_tags=False):
     for k, cell in enumerate(nb["cells"]):
         tags = cell.get("metadata", {}).get("tags", [])
         if cell["cell_type"] == "code" and not {"remove-cell", "remove-input"} & set(tags):
-            yield k, _text(cell["source"])
+            yield (k, _text(cell["source"]), tags) if with_tags else (k, _text(cell["source"]))
+
+
+def test_one_cell_of_the_book_is_the_procedure():
+    """The longer limit is for one cell, not a way around the short ones."""
+    tagged = [(p.name, k) for p in NOTEBOOKS for k, cell in enumerate(_load(p)["cells"])
+              if PROCEDURE_TAG in cell.get("metadata", {}).get("tags", [])]
+    assert len(tagged) == 1 and tagged[0][0] == "06-first-iteration.ipynb", tagged
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
 def test_visible_code_cells_are_short_and_fit_the_page(path):
     found = []
-    for k, source in _visible_code(_load(path)):
+    for k, source, tags in _visible_code(_load(path), with_tags=True):
         lines = [line for line in source.splitlines() if line.strip()]
         wide = [line for line in lines if len(line) > CELL_WIDTH]
-        if len(lines) > CELL_LINES or wide:
+        most = PROCEDURE_LINES if PROCEDURE_TAG in tags else CELL_LINES
+        if len(lines) > most or wide:
             found.append(f"cell {k}: {len(lines)} lines, {len(wide)} wider than {CELL_WIDTH}")
     assert not found, (f"{path.name}: visible code cells to move into ehlib or shorten "
                        f"(at most {CELL_LINES} lines of {CELL_WIDTH} characters): {found}")

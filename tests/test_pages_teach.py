@@ -150,3 +150,61 @@ def test_no_paragraph_opens_with_empty_glued_text(path):
     """A sentence glued in only when it has something to say (``rows_shared``) must not open a
     paragraph: when it is empty the paragraph opens with a gap (issue 40)."""
     assert not empty_openings(path), empty_openings(path)
+
+
+#: The longest chapter page, in characters of the text a reader sees (issue 40: chapters of 55-60k
+#: characters were split). The browser check measures the same on the rendered pages.
+LONGEST_PAGE = 30_000
+_GLUE = __import__("re").compile(r"\{glue:text\}`(?:[^`:]+?::)?(\w+)(?::[^`]*)?`")
+_TAG = __import__("re").compile(r"<[^>]+>")
+HIDDEN_INPUT = {"remove-cell", "remove-input", "hide-input"}
+HIDDEN_OUTPUT = {"remove-cell", "remove-output", "hide-output"}
+
+
+def page_text(path):
+    """The text of a notebook's page as a reader sees it, approximately: its Markdown with every
+    glued value in place, the code of its visible cells and their shown text outputs (streams,
+    tables as text, plain values; not figures, not the glue's own outputs)."""
+    import ast as _ast
+
+    nb = json.loads((ROOT / path).read_text(encoding="utf-8"))
+    glue = _glued_texts(path)
+
+    def value(m):
+        v = glue.get(m.group(1), "")
+        try:
+            v = _ast.literal_eval(v) if isinstance(v, str) else v
+        except (ValueError, SyntaxError):
+            pass
+        return str(v)
+
+    parts = []
+    for cell in nb["cells"]:
+        source = "".join(cell["source"])
+        if cell["cell_type"] == "markdown":
+            parts.append(_GLUE.sub(value, source))
+            continue
+        tags = set(cell.get("metadata", {}).get("tags", []))
+        if not tags & HIDDEN_INPUT:
+            parts.append(source)
+        if tags & HIDDEN_OUTPUT:
+            continue
+        for out in cell.get("outputs", []):
+            if "scrapbook" in out.get("metadata", {}):
+                continue
+            if out.get("output_type") == "stream":
+                parts.append("".join(out["text"]))
+                continue
+            data = out.get("data", {})
+            if "text/html" in data:
+                parts.append(_TAG.sub(" ", "".join(data["text/html"])))
+            elif "text/plain" in data and not any(k.startswith("image/") for k in data):
+                parts.append("".join(data["text/plain"]))
+    return " ".join(" ".join(parts).split())
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
+def test_no_page_is_longer_than_a_chapter_should_be(path):
+    """No chapter's page shows more than :data:`LONGEST_PAGE` characters of text (issue 40)."""
+    n = len(page_text(path))
+    assert n <= LONGEST_PAGE, f"{path.name}: {n} characters of text on its page"

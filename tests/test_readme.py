@@ -10,7 +10,7 @@ import importlib.util
 import pathlib
 
 from ehlib.experiments import designs
-from ehlib.report import ledger
+from ehlib.report import ledger, summaries
 from ehlib.rig import cam, params
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -32,17 +32,39 @@ def test_the_results_section_is_what_the_committed_data_give():
     assert section == script.section(), "run scripts/readme_results.py"
 
 
-def test_every_quoted_verdict_is_the_ledgers_with_its_size():
-    """The summary quotes each clause of :data:`ehlib.report.ledger.SUMMARY` as the ledger's
-    direction chooses it, with the size in the same brackets: a regenerated ledger whose verdict
-    changes fails here until the sentence is rewritten."""
+def _answer():
+    start = FLAT.index("**Does the paper reproduce?**") + len("**Does the paper reproduce?**")
+    return FLAT[start:FLAT.index("What each design did and what was kept")].strip()
+
+
+def test_the_answer_is_short_plain_sentences():
+    """Issue 40: at most about 200 words, and no parenthesis inside a parenthesis."""
+    answer = _answer()
+    assert len(answer.split()) <= 210, len(answer.split())
+    depth = deepest = 0
+    for ch in answer:
+        depth += {"(": 1, ")": -1}.get(ch, 0)
+        deepest = max(deepest, depth)
+    assert deepest <= 1 and depth == 0, "a parenthesis inside a parenthesis"
+
+
+def test_the_answer_says_what_the_ledger_says():
+    """Its first sentence follows from the ledger (the paper's design keeps an improvement that
+    holds on the rig as built, under either reading, or not), and every number of its table is
+    the ledger's median: a regenerated ledger whose verdict changes fails here until the
+    README is written again."""
     claims = ledger.load()
-    for name in ("out_two", "in_two", "mod_two", "learn_two"):
-        clause = ledger.said(claims, name, mark="")
-        assert clause in FLAT, f"the README should say: {clause}"
-    paragraph = FLAT[FLAT.index("Does the paper reproduce?"):FLAT.index("How each claim is judged")]
-    for word in ("reproduces", "reproduced"):
-        assert word not in paragraph, f"a typed judgement ({word!r}) in the answer"
+    holds = any(ledger.lookup(claims, "two-iterations-improve", d).direction == "holds"
+                for d in ("paper-output", "paper-input"))
+    first = _answer().split(". ")[0]
+    assert ("does not reproduce" not in first) == holds, first
+    for label, design, change in summaries.ANSWER_ROWS:
+        for rig in ("as-built", "sized"):
+            did = ledger.lookup(claims, "iteration-1-improves", design, rig, change)["median"]
+            kept = ledger.lookup(claims, "two-iterations-improve", design, rig, change)["median"]
+            cell = f"{summaries.ratio_words(did)} / {summaries.ratio_words(kept)}"
+            row = next(line for line in README.splitlines() if line.startswith(f"| {label} |"))
+            assert cell in row, (label, rig, cell, row)
 
 
 def test_the_modified_method_is_named_with_what_it_changes():

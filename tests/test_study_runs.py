@@ -58,16 +58,24 @@ def test_the_default_jobs_are_the_committed_files_in_their_order():
         return KINDS[name].jobs(resolve(name, given or {}))
 
     assert jobs("seeds") == kinds.seed_jobs()
-    assert jobs("seeds")[:2] == [(kinds.STUDY_DESIGNS[0], 0), (kinds.STUDY_DESIGNS[0], 1)]
+    first, second = kinds.SEEDS[:2]
+    assert jobs("seeds")[:2] == [(kinds.STUDY_DESIGNS[0], first), (kinds.STUDY_DESIGNS[0], second)]
     assert jobs("order-map") == [(c, s) for c in kinds.map_cells() for s in kinds.MAP_SEEDS]
     assert len(jobs("baseline")) == 5 * len(kinds.SEEDS)
     band = jobs("band")
     assert band[:2] == [("choice", 9, 0), ("choice", 9, 1)]
     assert band[-1] == ("fresh", design("learning").band, 1009) and len(band) == 6 * 10 + 10
-    assert jobs("variants")[0] == ("as-built", "paper-output", 0)
+    assert jobs("variants")[0] == ("as-built", "paper-output", first)
     assert len(jobs("variants")) == 5 * 4 * 20
-    assert jobs("diagnosis")[0] == ("exact", "output", "as-built", 0)
-    assert len(jobs("diagnosis")) == 4 * 2 * 2 * 20
+    assert jobs("diagnosis")[0] == ("exact", "output", "as-built", first)
+    assert len(jobs("diagnosis")) == len(kinds.RUNGS) * 2 * 2 * 20
+    choices = jobs("open-choices")
+    assert choices[0] == ("screen", "as written", "output", "as-built", 0)
+    assert len(choices) == (len(kinds.OPEN_CHOICES) * 2 * 5 * 5
+                            + len(kinds.JUDGED_CHOICES) * 2 * 5 * 20)
+    assert choices[-1] == ("judge", kinds.JUDGED_CHOICES[-1], "input", "paper-matched",
+                           kinds.SEEDS[-1])
+    assert jobs("mechanism")[0] == ("as-built", first) and len(jobs("mechanism")) == 5 * 20
     assert jobs("fp-spread")[0] == ("own", "paper-output", (0, 1, 2, 3, 4))
     assert jobs("seeds", {"--designs": "learning", "--seeds": "0-5"}) == [
         ("learning", s) for s in range(6)]
@@ -78,7 +86,8 @@ def test_every_kind_labels_its_jobs_with_the_committed_files_key_columns():
                  "variants": "variant,design,seed",
                  "order-map": "order,revolutions,excitation_um,scheduling,noise,seed",
                  "band": "set,band,seed", "fp-spread": "core_type,design,seeds",
-                 "diagnosis": "rung,scheduling,rig,seed"}
+                 "diagnosis": "rung,scheduling,rig,seed",
+                 "open-choices": "seeds,choice,scheduling,rig,seed", "mechanism": "rig,seed"}
     for name, kind in KINDS.items():
         job = kind.jobs(resolve(name, {}))[0]
         assert ",".join(kind.labels(job)) == committed[name]
@@ -221,7 +230,8 @@ def test_one_blas_thread_holds_openblas_at_one_thread_and_gives_the_others_back(
 @pytest.mark.parametrize("script, kinds", [
     ("seed_study.py", ["baseline", "seeds"]), ("variant_study.py", ["variants"]),
     ("order_map.py", ["order-map"]), ("band_study.py", ["band"]),
-    ("fp_spread.py", ["fp-spread"]), ("paper_diagnosis.py", ["diagnosis"])])
+    ("fp_spread.py", ["fp-spread"]), ("paper_diagnosis.py", ["diagnosis"]),
+    ("open_choices.py", ["open-choices"]), ("mechanism_study.py", ["mechanism"])])
 def test_the_scripts_are_the_study_command_writing_the_committed_files(script, kinds):
     text = (pathlib.Path(__file__).resolve().parents[1] / "scripts" / script).read_text()
     doc = text.split('"""')[1]

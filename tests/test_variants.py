@@ -132,12 +132,15 @@ def test_a_cell_of_the_variant_study_reproduces_its_file():
     rerun here."""
     import pandas as pd
     from ehlib.files.csv_tables import DATA_DIR
+    from ehlib.studies import jobs, kinds
 
     from tests.claims import compare_rows
 
     stored = pd.read_csv(DATA_DIR / "variant_study.csv", keep_default_na=False, na_values=[""])
-    cell = stored[(stored.variant == "sized") & (stored.design == "learning") & (stored.seed == 1)]
-    fresh = jobs.variant_job(("sized", "learning", 1)).round(4)
+    seed = kinds.SEEDS[1]
+    cell = stored[(stored.variant == "sized") & (stored.design == "learning")
+                  & (stored.seed == seed)]
+    fresh = jobs.variant_job(("sized", "learning", seed)).round(4)
     assert len(cell) == len(fresh) == 3
     fresh["verdict"] = fresh["verdict"].replace("", np.nan)
     # at the precision the chapter shows them (µm to the unit, prediction errors to 0.01 µm),
@@ -166,8 +169,9 @@ def test_a_cell_of_the_seed_study_reproduces_its_file():
     from tests.claims import compare_rows
 
     stored = pd.read_csv(DATA_DIR / "seed_study.csv")
-    cell = stored[(stored.design == "learning") & (stored.seed == 3)].reset_index(drop=True)
-    fresh = jobs.seed_job(("learning", 3)).round(4)
+    seed = kinds.SEEDS[3]
+    cell = stored[(stored.design == "learning") & (stored.seed == seed)].reset_index(drop=True)
+    fresh = jobs.seed_job(("learning", seed)).round(4)
     assert len(cell) == len(fresh) == 1 + kinds.ITERATIONS
     fresh["verdict"] = fresh["verdict"].replace("", np.nan)
     problems = compare_rows("seed_study.csv", cell, fresh,
@@ -185,3 +189,45 @@ def test_the_seed_study_covers_its_jobs():
     cells = set(kinds.seed_jobs())
     assert set(zip(stored.design, stored.seed)) == cells
     assert len(stored) == len(cells) * (1 + kinds.ITERATIONS)
+
+
+def test_a_judged_cell_of_the_open_choices_study_reproduces_its_file():
+    """Chapter 7 and the ledger read data/open_choices.csv (`python -m ehlib study
+    open-choices`); one judged cell (m = 1, the choice the answer quotes) rerun here, and its
+    recorded `--set` list is the one that gives it."""
+    import pandas as pd
+    from ehlib.experiments import designs
+    from ehlib.files.csv_tables import DATA_DIR
+    from ehlib.studies import jobs, kinds
+    from tests.claims import compare_rows
+
+    stored = pd.read_csv(DATA_DIR / "open_choices.csv", keep_default_na=False, na_values=[""])
+    key = ("judge", "m=1", "output", "as-built", kinds.SEEDS[2])
+    cell = stored[(stored.seeds == key[0]) & (stored.choice == key[1])
+                  & (stored.scheduling == key[2]) & (stored.rig == key[3])
+                  & (stored.seed == key[4])].reset_index(drop=True)
+    fresh = jobs.open_choice_job(key).round(4)
+    assert len(cell) == len(fresh) == 1 + kinds.ITERATIONS
+    said = " ".join(f"--set {s}" for s in designs.settings_text(kinds.OPEN_CHOICES["m=1"]))
+    assert set(cell.settings) == {said} == {"--set nb=1"}
+    fresh["verdict"] = fresh["verdict"].replace("", np.nan)
+    problems = compare_rows("open_choices.csv", cell, fresh,
+                            ["max_error_um", "rms_error_um", "candidate_rms_um", "verdict",
+                             "dc_learning_gain", "b_ratio"])
+    assert not problems, "\n".join(problems)
+
+
+def test_a_cell_of_the_mechanism_study_reproduces_its_file():
+    """Chapter 7's mechanism table reads data/mechanism.csv; one rig and seed rerun here."""
+    import pandas as pd
+    from ehlib.files.csv_tables import DATA_DIR
+    from ehlib.studies import jobs, kinds
+
+    stored = pd.read_csv(DATA_DIR / "mechanism.csv")
+    seed = kinds.SEEDS[1]
+    cell = stored[(stored.rig == "sized") & (stored.seed == seed)].reset_index(drop=True)
+    fresh = jobs.mechanism_job(("sized", seed)).reset_index(drop=True)
+    assert len(cell) == len(fresh) > 0
+    for column in ("dc_learning_gain", "b_ratio", "radius", "fixed_point_share"):
+        np.testing.assert_allclose(fresh[column], cell[column], rtol=1e-5, atol=1e-12,
+                                   err_msg=column)

@@ -929,24 +929,30 @@ SUMMARY = ("base_growth", "out_it1", "out_two", "out_own", "out_val", "in_it1", 
            "mod_avg", "learn_two")
 
 
-def said(table, name, mark="*", rig="as-built", with_size=True):
+def said(table, name, mark="*", rig="as-built", with_size=True, detail=False):
     """The clause :data:`SAID` ``name`` as the ledger ``table``'s direction verdict on ``rig``
     says it, the verdict in brackets after it, wrapped in ``mark``
-    (:func:`ehlib.report.prose.claim_said`), and with ``with_size`` its size verdict
-    (:func:`size_said`) in the same brackets: a direction that holds is never said alone where
-    the effect is smaller than the paper's. An undecided row says about how many seeds would
-    decide it (``seeds_to_decide``)."""
+    (:func:`ehlib.report.prose.claim_said`): a plain sentence for the chapters. With ``detail``
+    (the claims page, where each row is read one at a time) the brackets also hold, with
+    ``with_size``, its size verdict (:func:`size_said`: a direction that holds is never said
+    alone where the effect is smaller than the paper's), and for an undecided row about how
+    many seeds would decide it (``seeds_to_decide``). A row whose verdict a last bit of
+    rounding moves (``rounding`` "moves") is said as not decided, either way."""
     if name not in SAID:
         raise ValueError(f"name: expected one of {', '.join(SAID)}, got {name!r}")
     claim, design, holds, fails, undecided = SAID[name]
     r = lookup(table, claim, design, rig)
-    extra = size_said(r, mark) if with_size else ""
     if getattr(r, "rounding", "not run") == "moves":
         # a verdict that a last bit of rounding moves is not a finding: never said as decided
-        moved = (f"not decided: under another rounding of the last bit its verdicts are "
+        moved = ("not decided: a last bit of rounding moves its verdict" if not detail else
+                 f"not decided: under another rounding of the last bit its verdicts are "
                  f"{r.perturbed_direction} and {r.perturbed_size}, here {r.direction} and "
                  f"{r['size']}")
         return claim_said("undecided", holds, fails, undecided, mark=mark, size=moved)
+    if not detail:
+        return claim_said(r.direction, holds, fails, undecided, k=int(r.holds),
+                          n=int(r.seeds), mark=mark)
+    extra = size_said(r, mark) if with_size else ""
     if r.direction == "undecided":
         n = r.seeds_to_decide
         more = (f"about {n:.0f} seeds would decide it" if math.isfinite(n)

@@ -255,3 +255,24 @@ def claim_said(verdict, holds, fails, undecided, k=None, n=None, mark="*", size=
         why = verdict_words(verdict).split(" (", 1)[1].rstrip(")")
         return f"whether {holds} is not judged (the claim is {mark}{verdict}{mark}: {why})"
     return f"{undecided} ({mark}undecided{mark}{extra})"
+
+
+def seed_ranges(seeds):
+    """Whole numbers as runs: "0-19", "0-2", "3, 4", "100-119, 200"; a run of three or more is
+    written first-last.
+
+    >>> from ehlib.report.prose import seed_ranges
+
+    >>> seed_ranges(range(20)), seed_ranges((0, 1, 2)), seed_ranges((5, 100, 101, 102, 7))
+    ('0-19', '0-2', '5, 7, 100-102')
+    """
+    values = sorted({int(s) for s in seeds})
+    if not values:
+        raise ValueError("seeds: expected at least one seed")
+    runs, start = [], values[0]
+    for a, b in zip(values, values[1:] + [None]):
+        if b != a + 1:
+            runs.append((start, a))
+            start = b
+    return ", ".join(f"{a}-{b}" if b - a >= 2 else (f"{a}, {b}" if b > a else f"{a}")
+                     for a, b in runs)

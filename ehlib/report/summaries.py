@@ -7,8 +7,14 @@
 * the map of the paper's fixed-order design -- :func:`map_summary`, :func:`map_effects`;
 * the learning band -- :func:`band_per_seed`, :func:`band_summary`;
 * Table 1 under other BLAS kernels -- :func:`fp_spread_summary`;
-* the paper's diagnosis -- :func:`diagnosis_summary`; the valid radii of Figure 3 --
-  :func:`valid_radii`.
+* the paper's diagnosis -- :func:`diagnosis_summary`, :func:`ladder_parts`, :func:`ladder_said`;
+  the valid radii of Figure 3 -- :func:`valid_radii`;
+* the open choices -- :func:`open_choices_summary`, :func:`choices_table`, :func:`choice_effects`,
+  :func:`best_choices`, :func:`decides`, :func:`rank_correlation`; the mechanism --
+  :func:`mechanism_summary`, :func:`mechanism_table`;
+* what a design did and what was kept -- :func:`did_and_kept`, :func:`works_on`; the answer --
+  :func:`answer_text`, :func:`answer_table`;
+* a rounding perturbation's reach -- :func:`rounding_reach`.
 """
 from __future__ import annotations
 
@@ -229,8 +235,13 @@ def stage_summary(stats, groups=("design",)):
 #: The columns of ``data/paper_diagnosis.csv`` (:func:`diagnosis_summary`).
 DIAGNOSIS_COLUMNS = ("rung", "scheduling", "rig", "seeds", "it1_ratio_median", "it1_ci_low",
                      "it1_ci_high", "it1_accepted", "it2_ratio_median", "it2_ci_low",
-                     "it2_ci_high", "it2_accepted", "two_ratio_median", "radius_median",
-                     "radius_exact_median", "cond_median", "se_b_rel_median")
+                     "it2_ci_high", "it2_accepted", "two_ratio_median", "radius_1_median",
+                     "radius_2_median", "radius_exact_1_median", "radius_exact_2_median",
+                     "cond_median", "se_b_rel_median")
+
+#: The rungs designed on the rig's exact linearisation: no least squares of eq. (13) behind them,
+#: so no condition number or standard error of B (the summary leaves them empty).
+EXACT_RUNGS = ("exact", "exact-averaged", "exact-no-q")
 
 
 def diagnosis_summary(study):
@@ -244,12 +255,14 @@ def diagnosis_summary(study):
       ``itK_accepted`` how many were accepted (beyond the noise, on the rig);
     * ``two_ratio_median``: the error of the nominal in force after two iterations over the
       baseline's (a result not accepted leaves the previous one in force);
-    * ``radius_median``: the largest over the two iterations of the lifted spectral radius of the
-      design's loop on its own model (eq. 16); ``radius_exact_median`` the same loop on the rig's
-      exact model about the nominal (``radius_exact``); infinite where none was designed;
+    * ``radius_K_median``: the K-th iteration's lifted spectral radius of the design's loop on
+      its own model (eq. 16), quoted beside that iteration's result; ``radius_exact_K_median`` the
+      same loop on the rig's exact model about the nominal (``radius_exact``); infinite where
+      none was designed;
     * ``cond_median``: the median over the points of the condition number of the first
       iteration's least squares (eq. 13), ``se_b_rel_median`` the standard error of B relative
-      to B, both medians over the seeds.
+      to B, both medians over the seeds; empty on the rungs of :data:`EXACT_RUNGS`, which fit
+      nothing.
     """
     rows = []
     for (rung, scheduling, rig), g in study.groupby(["rung", "scheduling", "rig"], sort=False):
@@ -264,15 +277,14 @@ def diagnosis_summary(study):
                         f"it{k}_ci_high": high,
                         f"it{k}_accepted": int(it["accepted"].astype(str).eq("True").sum())})
         row["two_ratio_median"] = float(np.median(by["iteration 2"]["rms_error_um"] / base))
-        its = g[g.stage != "nominal"]
-        for name, column in (("radius_median", "spectral_radius"),
-                             ("radius_exact_median", "radius_exact")):
-            worst = its.groupby("seed")[column].agg(
-                lambda v: np.inf if v.isna().any() else v.max())
-            row[name] = float(np.median(worst))
+        for k in (1, 2):
+            it = by[f"iteration {k}"]
+            for name, column in (("radius", "spectral_radius"), ("radius_exact", "radius_exact")):
+                row[f"{name}_{k}_median"] = float(np.median(it[column].fillna(np.inf)))
         first = by["iteration 1"]
-        row["cond_median"] = float(first["cond_median"].median())
-        row["se_b_rel_median"] = float(first["se_b_rel_median"].median())
+        fitted = rung not in EXACT_RUNGS
+        row["cond_median"] = float(first["cond_median"].median()) if fitted else np.nan
+        row["se_b_rel_median"] = float(first["se_b_rel_median"].median()) if fitted else np.nan
         rows.append(row)
     return pd.DataFrame(rows, columns=list(DIAGNOSIS_COLUMNS))
 
@@ -315,8 +327,9 @@ def valid_radii(study, design):
 def baseline_against_paper(study):
     """A baseline study's rows (``variant, seed, amplitude_mm, max_error_um, rms_error_um``, one
     rig) against the paper's six baseline numbers: one row per figure and profile ("max, 9.6
-    mm", ...), the median over the seeds (``ours, median (µm)``), the paper's number and the
-    difference in per cent."""
+    mm", ...), the median over the seeds (``ours, median (µm)``), the seeds' range (``ours,
+    lowest``, ``ours, highest``), the paper's number and the difference of the median in per
+    cent."""
     if study.variant.nunique() != 1:
         raise ValueError(f"study: expected the rows of one rig, got {sorted(set(study.variant))}")
     rows = {}
@@ -325,15 +338,26 @@ def baseline_against_paper(study):
         for a, g in study.groupby("amplitude_mm"):
             ours = float(g[column].median())
             theirs = paper.value(name, f"nominal {a:.1f} mm")
-            rows[f"{figure}, {a:.1f} mm"] = {"ours, median (µm)": ours, "the paper (µm)": theirs,
+            rows[f"{figure}, {a:.1f} mm"] = {"ours, median (µm)": ours,
+                                             "ours, lowest": float(g[column].min()),
+                                             "ours, highest": float(g[column].max()),
+                                             "the paper (µm)": theirs,
                                              "difference (%)": 100 * (ours / theirs - 1)}
     return pd.DataFrame(rows).T
 
 
-#: The diagnosis ladder's rungs as the prose names them, from the rig's exact linearisation down
-#: to the paper's design as written.
-RUNG_WORDS = {"exact": "the exact model", "noise-free-400": "noise-free from 400 revolutions",
+#: The diagnosis ladder's rungs as the prose names them, in the ladder's order: the two
+#: variants of the method on the exact model, the exact model, then down to the paper's design as
+#: written.
+RUNG_WORDS = {"exact-averaged": "the exact model averaged over the period",
+              "exact-no-q": "the exact model without Q", "exact": "the exact model",
+              "noise-free-400": "noise-free from 400 revolutions",
               "noise-free-100": "noise-free from 100", "as-written": "as written"}
+#: How far above 1 a lifted radius is before the ladder's words call the loop unstable (the rule
+#: of :func:`ehlib.report.prose.stability_said`).
+UNSTABLE_MARGIN = 0.02
+#: The ladder proper, from the exact model down to the design as written (only the model changes).
+LADDER = ("exact", "noise-free-400", "noise-free-100", "as-written")
 
 
 def _improves(row, k):
@@ -342,98 +366,67 @@ def _improves(row, k):
     return bool(row[f"it{k}_ci_high"] < 1)
 
 
-def _ratio_words(v):
-    return f"{v:.2f}" if np.isfinite(v) else "no result"
-
-
-def ladder_said(summary):
-    """What the diagnosis ladder (:func:`diagnosis_summary`) says, in words from its numbers: the
-    median first-iteration ratio (result over the baseline's RMS error) on each rung under both
-    scheduling conventions, for each rig, and where the improvement is lost: at the first rung,
-    going down from the rig's exact linearisation, on which neither convention's interval lies
-    below 1; where not even the exact model improves it, what the loop designed on the exact
-    model does on it, by the stability rule (:func:`ehlib.report.prose.stability_said`)."""
-    rungs = [r for r in RUNG_WORDS if r in set(summary.rung)]
-    if rungs != list(RUNG_WORDS):
-        raise ValueError(f"summary: expected the rungs {', '.join(RUNG_WORDS)}, got "
-                         f"{sorted(set(summary.rung))}")
+def ladder_parts(summary):
+    """What the diagnosis ladder (:func:`diagnosis_summary`) says, in words from its numbers:
+    one ``(rig, steps, where)`` a rig. ``steps``: the median first-iteration ratio (result over
+    the baseline's RMS error) on each rung of :data:`LADDER` under both scheduling conventions;
+    ``where``: where the improvement is lost (the first rung of the ladder, from the exact model
+    down, on which neither convention's interval lies below 1) and, where not even the exact
+    model improves it, what the two variants on the exact model do (period-averaged, without
+    Q) by the same interval rule, with the loops that are not stable on their own model named
+    (:func:`ehlib.report.prose.stability_said`)."""
+    missing = [r for r in RUNG_WORDS if r not in set(summary.rung)]
+    if missing:
+        raise ValueError(f"summary: expected the rungs {', '.join(RUNG_WORDS)}; missing "
+                         f"{', '.join(missing)}")
     schedulings = list(dict.fromkeys(summary.scheduling))
     paper_first = ledger.CLAIMS["iteration-1-improves"].paper
+
+    def pair(g, r):
+        return " and ".join(ratio_words(g.loc[(r, sch), "it1_ratio_median"])
+                            for sch in schedulings)
+
+    def verdict(g, r):
+        good = [sch for sch in schedulings if _improves(g.loc[(r, sch)], 1)]
+        if len(good) == len(schedulings):
+            return "improves it under both"
+        if good:
+            return f"improves it {good[0]}-scheduled only"
+        return "does not improve it"
+
     parts = []
     for rig in dict.fromkeys(summary.rig):
         g = summary[summary.rig == rig].set_index(["rung", "scheduling"])
-        steps = "; ".join(
-            f"{RUNG_WORDS[r]} " + " and ".join(
-                _ratio_words(g.loc[(r, sch), "it1_ratio_median"]) for sch in schedulings)
-            for r in rungs)
-        good = [any(_improves(g.loc[(r, sch)], 1) for sch in schedulings) for r in rungs]
+        steps = "; ".join(f"{RUNG_WORDS[r]} {pair(g, r)}" for r in LADDER)
+        good = [any(_improves(g.loc[(r, sch)], 1) for sch in schedulings) for r in LADDER]
         if all(good):
-            where = "every rung improves it"
-        elif not good[0]:
-            loops = "; ".join(
-                f"{sch}-scheduled, " + stability_said(r, "that model")
-                + (f", a revolution removing {100 * (1 - r):.2g}% of its slowest error"
-                   if r < 1 else "")
-                for sch in schedulings for r in [g.loc[("exact", sch), "radius_median"]])
-            where = (f"not even the exact model improves it, so the gain is lost in the method "
-                     f"itself, before any identification (the loop of eq. 15 designed on the "
-                     f"exact model, median over the seeds: {loops})")
+            where = "Every rung improves it."
+        elif good[0]:
+            where = f"The improvement is lost at {RUNG_WORDS[LADDER[good.index(False)]]}."
         else:
-            where = f"the improvement is lost at {RUNG_WORDS[rungs[good.index(False)]]}"
-        parts.append(f"{rig}: {steps}. {where[0].upper()}{where[1:]}")
+            unstable = [f"{RUNG_WORDS[r].removeprefix('the exact model ')} "
+                        f"{sch}-scheduled is " + stability_said(
+                            g.loc[(r, sch), "radius_1_median"], "its model")
+                        for r in ("exact-averaged", "exact-no-q") for sch in schedulings
+                        if g.loc[(r, sch), "radius_1_median"] > 1 + UNSTABLE_MARGIN]
+            where = (f"Not even the exact model improves it, so identification is not what "
+                     f"fails. On the same exact model, eq. (15) averaged over the period "
+                     f"{verdict(g, 'exact-averaged')} ({pair(g, 'exact-averaged')}), and "
+                     f"without Q it {verdict(g, 'exact-no-q')} ({pair(g, 'exact-no-q')})."
+                     + (f" Of those loops, {'; '.join(unstable)}." if unstable else ""))
+        parts.append((rig, steps, where))
+    return parts
+
+
+def ladder_said(summary):
+    """:func:`ladder_parts` as a paragraph: what the ratios are, then one sentence a rig."""
+    schedulings = list(dict.fromkeys(summary.scheduling))
+    paper_first = ledger.CLAIMS["iteration-1-improves"].paper
     return (f"The first iteration's result over the baseline's RMS error, the median over the "
             f"seeds, {' and '.join(s + '-scheduled' for s in schedulings)} (the paper: "
-            f"{paper_first:.2f}; no result: on most seeds the design gave no result on the rig, "
-            f"unstable on its own model or run out of the rig's range). "
-            + ". ".join(p[0].upper() + p[1:] for p in parts) + ".")
-
-
-def answer_parts(claims, ladder, baseline):
-    """The answer to "does the paper reproduce?", in words from the committed studies, in its
-    parts (a list of sentences, the way the README lists them): the paper's design as written
-    after two iterations under each reading of its scheduling on the as-built rig, the same on
-    the paper-matched rig (the ledger's direction and size, :func:`ehlib.report.ledger.said`);
-    the two rigs' baselines against the paper's; where the diagnosis ladder finds the gain lost
-    (:func:`ladder_said`); and what the modified method and the headline design add, named as
-    additions. Plain text (no Markdown marks), for glue."""
-    def said(name, rig="as-built"):
-        return ledger.said(claims, name, mark="", rig=rig)
-
-    def base(rig):
-        b = baseline[(baseline.variant == rig) & (baseline.amplitude_mm == 11.4)]
-        if b.empty:
-            raise ValueError(f"baseline: no 11.4 mm rows of {rig!r}")
-        return f"{b.max_error_um.median():.0f}/{b.rms_error_um.median():.0f} µm"
-
-    two = ledger.CLAIMS["two-iterations-improve"].paper
-    mod = ledger.lookup(claims, "two-iterations-improve", "modified-structure")
-    learn = ledger.lookup(claims, "two-iterations-improve", "learning")
-    seeds = int(claims.seeds.min())
-    lost = ladder_said(ladder)
-    return [
-        f"The paper's design as written (order 18 models fitted point by point from 100 "
-        f"revolutions, the controller of eq. 15, its feedforward and scalings), over {seeds} "
-        f"seeds of the simulated rig as built: output-scheduled, {said('out_two')}; "
-        f"input-scheduled, {said('in_two')}.",
-        f"On the rig matched to the paper's baseline: output-scheduled, "
-        f"{said('out_two', 'paper-matched')}; input-scheduled, "
-        f"{said('in_two', 'paper-matched')}.",
-        f"The baselines (max/RMS on the 11.4 mm cam, median over the seeds): as built "
-        f"{base('as-built')}, paper-matched {base('paper-matched')}, the paper's "
-        f"{paper.value('max_error', 'nominal 11.4'):.0f}/"
-        f"{paper.value('rms_error', 'nominal 11.4'):.0f} µm.",
-        f"Where the gain is lost, by the diagnosis ladder: {lost[0].lower()}{lost[1:]}",
-        f"Beyond the paper, as additions: a modified method that chooses its models' structure "
-        f"from data by a criterion the paper does not have (modified-structure): "
-        f"{said('mod_two')}, a median of {100 * mod['median']:.0f}% of the baseline's RMS error "
-        f"(the paper's two iterations: {100 * two:.0f}%); and the headline design, which learns "
-        f"from the measured error with the periodic model as its direction: "
-        f"{said('learn_two')}, {100 * learn['median']:.0f}%."]
-
-
-def answer(claims, ladder, baseline):
-    """:func:`answer_parts` as one paragraph."""
-    return " ".join(answer_parts(claims, ladder, baseline))
+            f"{paper_first:.2f}; no result: on most seeds the design gave no result on the rig). "
+            + " ".join(f"{rig[0].upper()}{rig[1:]}: {steps}. {where}"
+                       for rig, steps, where in ladder_parts(summary)))
 
 
 #: The choices a run makes, as the study rows record them (the columns that say what was
@@ -526,3 +519,238 @@ def best_choices(summary, exclude=("as written", "no gate"), top=3):
         if len(chosen) == top:
             break
     return chosen
+
+
+def choices_table(summary, value="kept", seeds="screen"):
+    """One open-choices figure (``value`` of :func:`open_choices_summary`: ``kept``, ``did_1``,
+    ...) as a table: one row a choice (in the study's order), one column a rig and scheduling
+    (``"as-built, output"``), for the ``seeds`` set."""
+    s = summary[summary.seeds == seeds]
+    if s.empty:
+        raise ValueError(f"seeds: no cells of the set {seeds!r}")
+    out = s.pivot_table(index="choice", columns=["rig", "scheduling"], values=value, sort=False)
+    out.columns = [f"{rig}, {sch}" for rig, sch in out.columns]
+    out.index.name = None
+    return out
+
+
+def mechanism_summary(study):
+    """The mechanism study (``data/mechanism.csv``) as medians over its seeds, one row per rig,
+    degree m of B, scheduling and loop: ``dc_learning_gain``, ``b_ratio``, ``radius``,
+    ``fixed_point_share`` (the fixed point's RMS error over the perturbed reference's on the
+    exact model) and ``fixed_point_um``; ``seeds`` counted."""
+    keys = ["rig", "m", "scheduling", "loop"]
+    g = study.groupby(keys, sort=False)
+    out = g[["dc_learning_gain", "b_ratio", "radius", "fixed_point_share",
+             "fixed_point_um"]].median()
+    out["seeds"] = g.seed.nunique()
+    return out.reset_index()
+
+
+def decides(summary, value="kept", by="dc_learning_gain", seeds="screen"):
+    """How well one property of the paper's design orders what it does, over every cell of the
+    open-choices study's ``seeds`` set (every choice, rig and scheduling): Spearman's rank
+    correlation of ``by`` with ``value`` (medians over each cell's seeds) and the number of
+    cells. A correlation near -1: the larger the property, the smaller the error kept."""
+    s = summary[(summary.seeds == seeds)].dropna(subset=[by, value])
+    if len(s) < 3:
+        raise ValueError(f"summary: fewer than three cells with {by} and {value}")
+    rank = lambda v: pd.Series(v).rank().to_numpy()          # noqa: E731
+    rho = float(np.corrcoef(rank(s[by]), rank(s[value]))[0, 1])
+    return {"spearman": rho, "cells": int(len(s))}
+
+
+def did_and_kept(claims, designs=("paper-output", "paper-input"), rigs=None, change=""):
+    """What a design did and what our gate kept, rig by rig, from the claims ledger
+    (:func:`ehlib.report.ledger.read`): one row per design and rig, the medians over the
+    ledger's seeds of the first and the second iteration's result over the fresh measurement of
+    its nominal (``did_1``, ``did_2``: the claims ``iteration-1-improves`` and
+    ``iteration-2-improves``, no rule of ours acting on them) and of the nominal in force after
+    two iterations over the baseline (``kept``: ``two-iterations-improve``, what our acceptance
+    test let through), with the direction verdicts of the first and the last (``did_1_said``,
+    ``kept_said``) and the paper's values (``paper_did_1``, ``paper_kept``). ``change``: an open
+    choice judged on the ledger's seeds ("" the design as written); a figure the ledger does not
+    have for it is NaN. ``rigs``: every rig the ledger has, in its order, when None."""
+    t = claims[claims.change.fillna("") == change] if "change" in claims else claims
+    t = t[t.design.isin(list(designs))]
+    if t.empty:
+        raise ValueError(f"claims: no ledger rows of {list(designs)} with change {change!r}")
+    rigs = list(dict.fromkeys(t.rig)) if rigs is None else list(rigs)
+    ids = {"did_1": "iteration-1-improves", "did_2": "iteration-2-improves",
+           "kept": "two-iterations-improve"}
+    rows = []
+    for design in designs:
+        for rig in rigs:
+            mine = t[(t.design == design) & (t.rig == rig)].set_index("claim")
+            if mine.empty:
+                continue
+            row = {"design": design, "rig": rig}
+            for key, claim in ids.items():
+                row[key] = float(mine.loc[claim, "median"]) if claim in mine.index else np.nan
+            row["did_1_said"] = mine.direction.get(ids["did_1"], "")
+            row["kept_said"] = mine.direction.get(ids["kept"], "")
+            rows.append(row)
+    out = pd.DataFrame(rows)
+    out["paper_did_1"] = ledger.CLAIMS[ids["did_1"]].paper
+    out["paper_kept"] = ledger.CLAIMS[ids["kept"]].paper
+    return out
+
+
+def works_on(table, design, value="kept", said="kept_said", ok=("holds",)):
+    """The rigs of :func:`did_and_kept`'s ``table`` on which ``design`` works: its ``said``
+    verdict is one of ``ok``; a dict rig -> the median ``value``, in the table's order."""
+    t = table[(table.design == design) & table[said].isin(list(ok))]
+    return dict(zip(t.rig, t[value]))
+
+
+def choice_effects(summary, value="did_1", seeds="screen", rigs=None):
+    """How much each open choice moves what the paper's design does, from
+    :func:`open_choices_summary`: for every choice, over the cells (rig and scheduling; ``rigs``
+    all when None) of the ``seeds`` set where both it and ``as written`` have a ``value``, the
+    median of the choice's ``value`` minus the design's as written in the same cell, and the
+    cells compared (``cells``). Sorted from the largest fall (most negative) up; ``as written``
+    itself left out."""
+    s = summary[summary.seeds == seeds]
+    if rigs is not None:
+        s = s[s.rig.isin(list(rigs))]
+    if s.empty:
+        raise ValueError(f"seeds: no cells of the set {seeds!r}")
+    base = s[s.choice == "as written"].set_index(["rig", "scheduling"])[value]
+    if base.empty:
+        raise ValueError("summary: no 'as written' cells to compare the choices with")
+    rows = []
+    for choice, g in s[s.choice != "as written"].groupby("choice", sort=False):
+        diff = (g.set_index(["rig", "scheduling"])[value] - base).dropna()
+        rows.append({"choice": choice, "change": float(diff.median()) if len(diff) else np.nan,
+                     "cells": int(len(diff))})
+    return pd.DataFrame(rows).sort_values("change", kind="stable").set_index("choice")
+
+
+#: The loops of the mechanism study as the mechanism table names them.
+MECHANISM_LOOP_WORDS = {"scheduled": "eq. (15) scheduled", "averaged": "averaged over the period",
+                        "no Q": "scheduled, without Q"}
+
+
+def mechanism_table(study, m=18):
+    """The mechanism study (``data/mechanism.csv``) for the degree ``m`` of B, one row per rig
+    and scheduling, medians over the seeds (:func:`mechanism_summary`): the exact model's DC
+    learning gain and b ratio (``dc_learning_gain``, ``b_ratio``, of the point-by-point model
+    the scheduled loop is designed on), and for each loop of :data:`MECHANISM_LOOP_WORDS` its
+    fixed point's RMS error over the perturbed reference's (``share, <loop>``) and its lifted
+    radius (``radius, <loop>``)."""
+    s = mechanism_summary(study)
+    s = s[s.m == m]
+    if s.empty:
+        raise ValueError(f"m: no mechanism rows with m = {m}")
+    rows = []
+    for (rig, scheduling), g in s.groupby(["rig", "scheduling"], sort=False):
+        g = g.set_index("loop")
+        row = {"rig": rig, "scheduling": scheduling,
+               "dc_learning_gain": float(g.loc["scheduled", "dc_learning_gain"]),
+               "b_ratio": float(g.loc["scheduled", "b_ratio"]),
+               "seeds": int(g.seeds.min())}
+        for loop in MECHANISM_LOOP_WORDS:
+            row[f"share, {loop}"] = float(g.loc[loop, "fixed_point_share"])
+            row[f"radius, {loop}"] = float(g.loc[loop, "radius"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def rank_correlation(x, y):
+    """Spearman's rank correlation of two equally long sequences (NaN pairs dropped) and the
+    pairs used: ``(rho, n)``. Ties share their mean rank."""
+    d = pd.DataFrame({"x": np.asarray(x, float), "y": np.asarray(y, float)}).dropna()
+    if len(d) < 3:
+        raise ValueError(f"x, y: fewer than three pairs with both values ({len(d)})")
+    return float(np.corrcoef(d.x.rank(), d.y.rank())[0, 1]), int(len(d))
+
+
+def ratio_words(v):
+    """A ratio as the tables and the prose show it: two decimals, "no result" where there is
+    none (infinite or NaN)."""
+    return f"{v:.2f}" if np.isfinite(v) else "no result"
+
+
+#: The rows of the answer's table: (label, design, open choice judged on the ledger's seeds).
+ANSWER_ROWS = (("the paper's design, output-scheduled", "paper-output", ""),
+               ("the paper's design, input-scheduled", "paper-input", ""),
+               ("the same with m = 1, output-scheduled", "paper-output", "m=1"),
+               ("the same with m = 1, input-scheduled", "paper-input", "m=1"),
+               ("modified method, beyond the paper", "modified-structure", ""),
+               ("headline design, beyond the paper", "learning", ""))
+
+
+def answer_table(claims, rows=ANSWER_ROWS):
+    """The answer's table: one row a design (:data:`ANSWER_ROWS`), one column a rig, each cell
+    "did / kept", the medians over the ledger's seeds of the first iteration's result over its
+    fresh nominal and of the nominal in force after two iterations over the baseline
+    (:func:`did_and_kept`), then the paper's two numbers. Text cells."""
+    cells, rigs = {}, None
+    for label, design, change in rows:
+        t = did_and_kept(claims, designs=(design,), change=change)
+        rigs = rigs or list(t.rig)
+        cells[label] = {r.rig: f"{ratio_words(r.did_1)} / {ratio_words(r.kept)}"
+                        for _, r in t.iterrows()}
+        cells[label]["the paper"] = (f"{ledger.CLAIMS['iteration-1-improves'].paper:.2f} / "
+                                     f"{ledger.CLAIMS['two-iterations-improve'].paper:.2f}")
+    out = pd.DataFrame(cells).T.reindex(columns=[*rigs, "the paper"]).fillna(DASH)
+    out.index.name = None
+    return out
+
+
+def answer_text(claims, mechanism):
+    """The answer to "does the paper reproduce?", in plain sentences from the claims ledger and
+    the mechanism study (``data/mechanism.csv``): what the paper's design as written did on the
+    rig as built and what our gate kept, against the paper's numbers; on which rigs it works;
+    the open choice that decides (the degree m of B, judged on the ledger's seeds) and the
+    mechanism as measured on the exact linearisation; the rigs where no judged choice works.
+    Every number and verdict word from the data; no parenthesis."""
+    t = did_and_kept(claims)
+    ab = t[t.rig == "as-built"].set_index("design")
+    out_, in_ = ab.loc["paper-output"], ab.loc["paper-input"]
+    n = int(ledger.named(claims).seeds.min())
+    works = t[t.kept_said == "holds"]
+    reproduces = {"paper-output", "paper-input"} & set(works[works.rig == "as-built"].design)
+    m1 = did_and_kept(claims, change="m=1")
+    m1_ab = m1[m1.rig == "as-built"].set_index("design")
+    judged = ledger.of_choices(claims)
+    judged = judged[judged.claim == "two-iterations-improve"]
+    rigs = list(dict.fromkeys(t.rig))
+    nowhere = [r for r in rigs if not ((judged.rig == r) & (judged.direction == "holds")).any()
+               and r not in set(works.rig)]
+    mech = mechanism_table(mechanism, m=18).set_index(["rig", "scheduling"])
+    me = mech.loc[("as-built", "output")]
+    worse = out_.did_1 > 1 and in_.did_1 > 1
+
+    def pair(a, b):
+        return f"{ratio_words(a)} and {ratio_words(b)}"
+
+    def where(rows):
+        return "; ".join(f"{r.rig}, {r.design.removeprefix('paper-')}-scheduled, "
+                         f"{ratio_words(r.kept)} of the baseline" for _, r in rows.iterrows())
+
+    paper_works = works[works.design.isin(["paper-output", "paper-input"])]
+    return " ".join([
+        ("The paper's design reproduces on our rig as built." if reproduces else
+         "The paper's design as written does not reproduce on our rig as built."),
+        f"Over {n} seeds its first result had {pair(out_.did_1, in_.did_1)} times the RMS error "
+        f"of the nominal it started from, output- and input-scheduled: it made tracking "
+        f"{'worse' if worse else 'no better'}, where the paper's first iteration left "
+        f"{out_.paper_did_1:.2f}.",
+        f"Our acceptance test, which the paper does not have, kept after two iterations "
+        f"{pair(out_.kept, in_.kept)} of the baseline's RMS error; the paper reached "
+        f"{out_.paper_kept:.2f}.",
+        (f"Of the {len(rigs)} rigs we simulate, the design as written keeps an improvement "
+         f"on {len(set(paper_works.rig))}: {where(paper_works)}." if len(paper_works) else
+         f"It keeps an improvement on none of the {len(rigs)} rigs we simulate."),
+        f"Of the choices the paper leaves open, the one that decides is the degree m of the "
+        f"input polynomial B: with m = 1 instead of 18 the first result on the rig as built is "
+        f"{pair(m1_ab.loc['paper-output', 'did_1'], m1_ab.loc['paper-input', 'did_1'])} and "
+        f"what is kept {pair(m1_ab.loc['paper-output', 'kept'], m1_ab.loc['paper-input', 'kept'])}.",
+        f"With m = 18 each point's model nearly cancels at low frequency, so one revolution of "
+        f"the paper's controller removes {100 * me.dc_learning_gain:.2g}% of the error there; on "
+        f"the rig's exact linearisation its fixed point leaves {me['share, scheduled']:.0f} "
+        f"times the error it sets out to remove.",
+        (f"No choice we judged works on the {' and '.join(nowhere)} rig"
+         f"{'s' if len(nowhere) > 1 else ''}." if nowhere else ""),
+    ]).strip()

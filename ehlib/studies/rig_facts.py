@@ -61,3 +61,20 @@ def facts_table(variants=None, baseline=True, seed=0):
             row.update({k: v for k, v in base.items() if np.isscalar(v) and k != "variant"})
         rows.append(row)
     return pd.DataFrame(rows).set_index("variant")
+
+
+def with_study_medians(facts, baseline_study):
+    """``facts`` (:func:`facts_table`) with the baseline's figures as the medians over the seeds
+    of ``baseline_study`` (``data/baseline_study.csv``: findings, where a table of one seed's run
+    gives one draw): ``max_error_<a>_um``, ``rms_error_<a>_um`` and ``growth`` (the median over
+    the seeds of the 11.4 mm max error over the 9.6 mm one)."""
+    out = facts.copy()
+    for variant, g in baseline_study.groupby("variant"):
+        if variant not in out.index:
+            continue
+        by = g.pivot_table(index="seed", columns="amplitude_mm", values="max_error_um")
+        for amplitude, rows in g.groupby("amplitude_mm"):
+            out.loc[variant, f"max_error_{amplitude:g}_um"] = float(rows.max_error_um.median())
+            out.loc[variant, f"rms_error_{amplitude:g}_um"] = float(rows.rms_error_um.median())
+        out.loc[variant, "growth"] = float((by[max(by.columns)] / by[min(by.columns)]).median())
+    return out

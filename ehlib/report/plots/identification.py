@@ -4,20 +4,29 @@ from __future__ import annotations
 
 import numpy as np
 
-from .appearance import UM, figure, legend_above, legend_below
+from .appearance import MIN_FONT_PT, UM, figure, legend_above, legend_below
 
 
-def prediction_errors(stats, labels=("periodic", "time-invariant"), styles=("-", ":"), axes=None):
+def prediction_errors(stats, labels=("periodic", "time-invariant"), styles=("-", ":"), axes=None,
+                      mark=None):
     """Mean and standard deviation of the one-step prediction error at each point (microns).
 
     ``stats`` is a DataFrame with one column level per model, each with ``mean`` and ``std``
     columns (``ehlib.experiments.iteration.PeriodicIdentification.prediction_errors``).
+    ``mark``: a point of the period marked on both panels (the paper's $j = 80$, where it
+    finds the largest difference), or None.
     """
     if axes is None:
         _, axes = figure(2, 1, height=4.8, sharex=True)
     for label, style in zip(labels, styles):
         axes[0].plot(stats.index, stats[label]["mean"] * UM, "k" + style, label=label)
         axes[1].plot(stats.index, stats[label]["std"] * UM, "k" + style, label=label)
+    if mark is not None:
+        for ax in axes:
+            ax.axvline(mark, color="tab:red", lw=0.9, ls="--", zorder=0)
+        axes[1].annotate(f"the paper's $j = {mark:.0f}$", (mark, 1.0), xytext=(4, -12),
+                         xycoords=("data", "axes fraction"), textcoords="offset points",
+                         color="tab:red", fontsize=MIN_FONT_PT)
     axes[0].set_ylabel("mean ($\\mu$m)")
     axes[1].set_ylabel("std. dev. ($\\mu$m)")
     axes[1].set_xlabel("point of the period $j$")

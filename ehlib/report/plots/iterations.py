@@ -7,7 +7,8 @@ from matplotlib.lines import Line2D
 
 from ...experiments.methods import Learning, Repetitive
 from .identification import prediction_errors
-from .appearance import UM, figure, legend_above, legend_right, legend_top, set_title, wrap
+from .appearance import (MIN_FONT_PT, UM, figure, legend_above, legend_right, legend_top,
+                         set_title, wrap)
 
 
 def iteration_result(run, axes=None, title=None):
@@ -66,7 +67,8 @@ def full_reference_errors_by_design(reproductions, axes=None):
     """Figure 7 for several labelled reproductions, one panel each: the repeatable error
     r - x_am (averaged over the revolutions of each stage's measurement) of the nominal in force
     after each stage. A stage whose iteration was not accepted leaves the previous curve in force:
-    it is drawn in grey over it, and its verdict is named in the panel's title. One legend, above
+    it is drawn in grey over it, and its verdict is named in the panel's title. Each iteration's
+    own result, kept or not (what the design did), is drawn thin in colour. One legend, above
     the panels, for the line of each stage."""
     if axes is None:
         _, axes = figure(len(reproductions), 1, height=2.3 * len(reproductions) + 0.6,
@@ -85,6 +87,11 @@ def full_reference_errors_by_design(reproductions, axes=None):
                     linestyle=styles[k % len(styles)], lw=1.2 if kept else 2.4,
                     zorder=3 if kept else 2)
             stages = max(stages, k + 1)
+        for it in rep.iterations:
+            if it.candidate is not None:
+                e = it.reference - it.candidate.output
+                ax.plot(np.arange(e.size), e * UM, color=RESULT_COLOURS[(it.index - 1) % 4],
+                        lw=0.9, zorder=4)
         title = label + (f" — {', '.join(set_aside)} (grey)" if set_aside else "")
         ax.set_title(wrap(title, 80), fontsize=10)
         ax.set_ylabel("error ($\\mu$m)")
@@ -94,7 +101,50 @@ def full_reference_errors_by_design(reproductions, axes=None):
     labels = ["nominal"] + [f"after iteration {k}" for k in range(1, stages)]
     handles.append(Line2D([], [], color="0.6", lw=2.4))
     labels.append("not accepted: the previous curve stays in force")
-    legend_top(axes[0], handles, labels, ncol=3)
+    for k in range(1, stages):
+        handles.append(Line2D([], [], color=RESULT_COLOURS[(k - 1) % 4], lw=0.9))
+        labels.append(f"iteration {k}'s result, kept or not")
+    legend_top(axes[0], handles, labels, ncol=2)
+    return axes
+
+
+#: The colours of each iteration's own result (Figure 7, Figure 9).
+RESULT_COLOURS = ("tab:red", "tab:blue", "tab:green", "tab:purple")
+
+
+def scaling_over_seeds(study, design, paper_best=50.0, axes=None):
+    """Figure 9 over the seeds: for each iteration of ``design`` in a study's rows (the columns
+    ``prms_sNN_um``, the scaled perturbed reference's RMS error on the rig, Figure 9's own
+    measure, and ``rms_sNN_um``, the full reference's), the median over the seeds at each
+    scaling tried with the band from the lowest to the highest seed, the paper's best scaling
+    marked. Scalings that no seed ran are left out."""
+    g = study[study.design == design] if "design" in study else study
+    if g.empty:
+        raise ValueError(f"design: no rows of {design!r}")
+    if axes is None:
+        _, axes = figure(2, 1, height=5.6, sharex=True)
+    markers = ("o", "*", "s", "^")
+    for panel, (prefix, ylabel) in enumerate((("prms", "perturbed RMS error ($\\mu$m)"),
+                                              ("rms", "full-reference RMS error ($\\mu$m)"))):
+        ax = axes[panel]
+        for k, (stage, t) in enumerate(g[g.stage != "nominal"].groupby("stage", sort=True)):
+            cols = sorted((int(c.split("_s")[1][:-3]), c) for c in t.columns
+                          if c.startswith(f"{prefix}_s") and c.endswith("_um"))
+            cols = [(s, c) for s, c in cols if t[c].notna().any()]
+            s = np.array([p for p, _ in cols], float)
+            v = t[[c for _, c in cols]].to_numpy(float)
+            med = np.nanmedian(v, axis=0) * 1.0
+            ax.fill_between(s, np.nanmin(v, axis=0), np.nanmax(v, axis=0),
+                            color=RESULT_COLOURS[k % 4], alpha=0.18, lw=0)
+            ax.plot(s, med, "-" + markers[k % 4], color=RESULT_COLOURS[k % 4],
+                    label=f"{stage}: median over {len(t)} seeds (band: lowest to highest)")
+        ax.axvline(paper_best, color="k", ls="--", lw=0.9)
+        ax.set_ylabel(ylabel)
+    axes[0].annotate("the paper's best, 50%", (paper_best, 1.0), xytext=(4, -12),
+                     xycoords=("data", "axes fraction"), textcoords="offset points",
+                     fontsize=MIN_FONT_PT)
+    axes[-1].set_xlabel("scaling of the perturbed reference (%)")
+    legend_above(axes[0], ncol=1)
     return axes
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
 
 from ...studies.kinds import SPECTRUM_BANDS_HZ
 from .appearance import FIGURE_WIDTH_IN, MIN_FONT_PT, MM, UM, figure, legend_above
@@ -114,7 +115,8 @@ def claims_matrix(claims, designs, rig="as-built", ax=None):
     its direction verdict, with our median over the seeds and, where the paper gives one, the
     paper's value after a size mark (= the paper's value within our seeds' range, ▲ every seed
     above it, ▼ every seed below it). A blank cell: the claim is not tested for that design."""
-    t = claims[claims.rig == rig]
+    named = claims.change.fillna("") == "" if "change" in claims else True
+    t = claims[named & (claims.rig == rig)]          # the designs as named, no open choice
     if t.empty:
         raise ValueError(f"rig: no ledger rows on {rig!r}")
     rows = [c for c in dict.fromkeys(t.claim) if set(t[t.claim == c].design) & set(designs)]
@@ -178,8 +180,9 @@ def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=No
     exact linearisation to the paper's design as written; for each scheduling convention the
     median over the seeds of the first and the second iteration's result over the baseline (RMS),
     with its distribution-free 95% interval; the paper's two values and 1 (no improvement) as
-    lines. A median beyond the axis (or a result that did not run) is a triangle at the top edge;
-    an interval end beyond it ends there."""
+    lines. A median beyond the axis is a triangle at the top edge with its value beside it; a
+    rung whose median is no result (on most seeds the design gave none) a cross there; an
+    interval end beyond the axis ends there. The legend says both."""
     rigs = list(dict.fromkeys(summary.rig))
     rungs = list(dict.fromkeys(summary.rung))
     schedulings = list(dict.fromkeys(summary.scheduling))
@@ -198,14 +201,22 @@ def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=No
                 m = np.array([g.loc[(r, scheduling), f"it{k}_ratio_median"] for r in rungs])
                 lo = np.array([g.loc[(r, scheduling), f"it{k}_ci_low"] for r in rungs])
                 hi = np.array([g.loc[(r, scheduling), f"it{k}_ci_high"] for r in rungs])
-                beyond = m >= top
-                m, lo, hi = (np.minimum(v, top) for v in (m, lo, hi))
+                none = ~np.isfinite(m)
+                beyond = (m >= top) & ~none
+                shown = m.copy()
+                m, lo, hi = (np.minimum(np.where(np.isfinite(v), v, top), top)
+                             for v in (m, lo, hi))
                 face = "white" if k == 2 else colours[scheduling]
-                ax.errorbar(x[~beyond], m[~beyond], yerr=[(m - lo)[~beyond], (hi - m)[~beyond]],
+                inside = ~beyond & ~none
+                ax.errorbar(x[inside], m[inside], yerr=[(m - lo)[inside], (hi - m)[inside]],
                             fmt=marks[k], color=colours[scheduling], markerfacecolor=face,
                             capsize=2, linewidth=1, label=f"{scheduling}-scheduled, iteration {k}")
                 ax.plot(x[beyond], m[beyond], "^", color=colours[scheduling],
                         markerfacecolor=face, ls="none")
+                for xi, v in zip(x[beyond], shown[beyond]):
+                    ax.annotate(_short(v), (xi, top), xytext=(0, -11), textcoords="offset points",
+                                ha="center", fontsize=MIN_FONT_PT, color=colours[scheduling])
+                ax.plot(x[none], m[none], "x", color=colours[scheduling], ls="none", mew=1.5)
         ax.axhline(1.0, color="black", linewidth=0.8)
         ax.axhline(paper_first, color="grey", linestyle="--", linewidth=0.8)
         ax.axhline(paper_second, color="grey", linestyle=":", linewidth=0.8)
@@ -217,5 +228,79 @@ def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=No
         ax.set_ylabel(f"result / baseline\n(RMS), {rig}")
     axes[-1].set_xticks(range(len(rungs)), rungs)
     axes[-1].set_xlabel("the model the design is built on")
-    legend_above(axes[0], ncol=2)
+    handles, labels = axes[0].get_legend_handles_labels()
+    handles += [Line2D([], [], marker="^", color="0.4", ls="none"),
+                Line2D([], [], marker="x", color="0.4", ls="none", mew=1.5)]
+    labels += ["median beyond the axis (its value beside)", "no result on most seeds"]
+    legend_above(axes[0], ncol=2, handles=handles, labels=labels)
     return axes
+
+
+def choices_heatmap(summary, value="did_1", seeds="screen", ax=None,
+                    label="result / fresh nominal (median RMS)", vmax=1.8):
+    """The open choices as a heat map (:func:`ehlib.report.summaries.open_choices_summary`): one
+    row a choice (in the study's order), one column a rig, the output-scheduled columns left of
+    the input-scheduled ones; the colour and the number the median ``value`` over the ``seeds``
+    set (green below 1: better than the nominal); grey with "–" where no seed gave a result."""
+    s = summary[summary.seeds == seeds]
+    if s.empty:
+        raise ValueError(f"seeds: no cells of the set {seeds!r}")
+    choices = list(dict.fromkeys(s.choice))
+    rigs = list(dict.fromkeys(s.rig))
+    schedulings = list(dict.fromkeys(s.scheduling))
+    columns = [(sch, r) for sch in schedulings for r in rigs]
+    g = s.set_index(["choice", "scheduling", "rig"])[value]
+    grid = np.array([[g.get((c, *k), np.nan) for k in columns] for c in choices], float)
+    if ax is None:
+        _, ax = figure(height=0.26 * len(choices) + 2.4)
+    cmap = plt.get_cmap("RdYlGn_r").copy()
+    cmap.set_bad("0.85")
+    image = ax.imshow(np.ma.masked_invalid(np.clip(grid, 0, vmax)), cmap=cmap, vmin=2 - vmax,
+                      vmax=vmax, aspect="auto")
+    for i in range(grid.shape[0]):
+        for j in range(grid.shape[1]):
+            v = grid[i, j]
+            ax.text(j, i, "–" if not np.isfinite(v) else (f"{v:.2f}" if v < 10 else f"{v:.0f}"),
+                    ha="center", va="center", fontsize=MIN_FONT_PT)
+    for k in range(1, len(schedulings)):
+        ax.axvline(k * len(rigs) - 0.5, color="black", linewidth=1.5)
+    ax.set_xticks(range(len(columns)), [r for _, r in columns], rotation=40, ha="left",
+                  rotation_mode="anchor")
+    ax.tick_params(axis="x", labelsize=MIN_FONT_PT, top=True, labeltop=True, bottom=False,
+                   labelbottom=False)
+    ax.set_yticks(range(len(choices)), choices)
+    ax.tick_params(axis="y", labelsize=MIN_FONT_PT)
+    for k, sch in enumerate(schedulings):
+        ax.text((k + 0.5) * len(rigs) - 0.5, len(choices) - 0.4, f"{sch}-scheduled",
+                ha="center", va="top", fontsize=MIN_FONT_PT + 1)
+    ax.grid(False)
+    ax.figure.colorbar(image, ax=ax, orientation="horizontal", shrink=0.7, pad=0.06,
+                       aspect=40, label=label)
+    return ax
+
+
+def decides_scatter(summary, by="dc_learning_gain", value="did_1", seeds="screen", ax=None):
+    """What one property of the paper's design says of what it does
+    (:func:`ehlib.report.summaries.open_choices_summary`): each cell of the ``seeds`` set
+    (choice, rig, scheduling) at its median ``by`` (log scale) and median ``value``; one colour
+    a rig, filled output-scheduled, open input-scheduled; 1 (no change) as a line."""
+    s = summary[summary.seeds == seeds].dropna(subset=[by, value])
+    if s.empty:
+        raise ValueError(f"summary: no cells of {seeds!r} with {by} and {value}")
+    if ax is None:
+        _, ax = figure(height=3.6)
+    colours = dict(zip(dict.fromkeys(s.rig), plt.rcParams["axes.prop_cycle"].by_key()["color"]))
+    for (rig, scheduling), g in s.groupby(["rig", "scheduling"], sort=False):
+        filled = scheduling == "output"
+        ax.scatter(g[by], np.minimum(g[value], 2.0), s=22, color=colours[rig],
+                   facecolors=colours[rig] if filled else "none", linewidths=1.1,
+                   label=f"{rig}, {scheduling}-scheduled")
+    ax.set_xscale("log")
+    ax.axhline(1.0, color="black", linewidth=0.8)
+    ax.set_ylim(0, 2.05)
+    ax.set_xlabel("DC learning gain of the first iteration's models (median over points)"
+                  if by == "dc_learning_gain" else by)
+    ax.set_ylabel("result / fresh nominal\n(median RMS, at most 2)" if value == "did_1"
+                  else value)
+    legend_above(ax, ncol=2)
+    return ax
