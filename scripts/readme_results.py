@@ -1,6 +1,6 @@
 """The README's "Results at a glance", written from the committed data: the answer to "does the
-paper reproduce?" (:func:`ehlib.report.summaries.answer_text`) and its table of what each design
-did and what was kept on each rig (:func:`ehlib.report.summaries.answer_table`), the ledger's two
+paper reproduce?" (:func:`ehlib.report.answer.answer_text`) and its table of what each design
+did and what was kept on each rig (:func:`ehlib.report.answer.answer_table`), the ledger's two
 verdicts for the main designs, Table 1 for the seed the book shows beside the medians over the
 seeds, and what the modified method changes. It replaces the text between the README's two result markers; ``tests/test_readme.py``
 fails when the README's section is not what this script writes from the committed data.
@@ -11,7 +11,7 @@ import pathlib
 import sys
 
 from ehlib.experiments import designs
-from ehlib.report import ledger, paper, summaries, tables
+from ehlib.report import answer, ledger, paper, summaries, tables
 from ehlib.studies.kinds import SHOWN_SEED
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -72,18 +72,19 @@ def table1(study):
 def rounding_said(claims, study):
     """What a last bit of rounding moves, from the studies run under the perturbation
     (:func:`ehlib.report.summaries.rounding_reach`) and the ledger's ``rounding`` column."""
-    if (claims.rounding == "not run").any():
+    if (ledger.named(claims).rounding == "not run").any():
         return "The studies under the rounding perturbation have not been run for every row."
     reach = summaries.rounding_reach(study, summaries.read("seed_study_perturbed"))
     a = reach.loc["acceptance"]
     moved = int((claims.rounding == "moves").sum())
+    ran = int((claims.rounding != "not run").sum())
     return (f"**A last bit of rounding.** Every study is run again with every elementary "
             f"function's result moved by one unit in the last place "
             f"(`EHLIB_ROUNDING=perturbed`): each seed is then another draw of the rig's noise. "
             f"It changed {a.moved} of the seed study's {a.made} acceptance decisions "
             f"({a.near} of them within the noise of their threshold) and the RMS error in "
-            f"force by a median of {100 * a.rms_moved_median:.2g}%; {moved} of the ledger's "
-            f"{len(claims)} rows change a verdict, and the book says each of those as not "
+            f"force by a median of {100 * a.rms_moved_median:.2g}%; {moved} of the {ran} ledger "
+            f"rows run under it change a verdict, and the book says each of those as not "
             f"decided.")
 
 
@@ -92,16 +93,18 @@ def section():
     claims, study = ledger.load(), summaries.read("seed_study")
     seeds = int(ledger.named(claims).seeds.min())
     changes = "\n".join(f"- {c}" for c in designs.MODIFIED)
-    answer = summaries.answer_text(claims, summaries.read("mechanism"))
-    return f"""**Does the paper reproduce?** {answer}
+    said = answer.answer_text(claims, summaries.read("mechanism"))
+    return f"""**Does the paper reproduce?** {said}
 
 What each design did and what was kept, rig by rig: the first iteration's result over the nominal
 it started from, measured afresh, then the error in force after two iterations over the
-baseline's (RMS, medians over {seeds} seeds; below 1 is better). The acceptance test that decides
-what is kept is ours, not the paper's. m is the degree of B in eq. (8), which the paper leaves
-open; the book's design as written uses m = 18 (chapter "When the paper's design works").
+baseline's (RMS, medians over {seeds} seeds; below 1 is better), marked *holds* where the
+ledger finds what was kept an improvement and *in part* where it does on fewer than 90% of the
+seeds. The acceptance test that decides what is kept is ours, not the paper's. m is the degree
+of B in eq. (8), which the paper leaves open; the book's design as written uses m = 18 (chapter
+"When the paper's design works").
 
-{markdown_table(summaries.answer_table(claims))}
+{markdown_table(answer.answer_table(claims))}
 
 {rounding_said(claims, study)}
 

@@ -1,7 +1,8 @@
 """The studies behind the claims ledger, run again under the rounding perturbation: writes
 ``data/seed_study_perturbed.csv``, ``data/baseline_study_perturbed.csv``,
-``data/variant_study_perturbed.csv`` and ``data/open_choices_perturbed.csv`` (the open choices
-judged on the ledger's seeds).
+``data/variant_study_perturbed.csv`` and ``data/open_choices_perturbed.csv`` (of the open choices
+judged on the ledger's seeds, the one the answer quotes, m = 1: the others' ledger rows say
+"not run" in their ``rounding`` column; all of them would add about an hour on two cores).
 
 Under ``EHLIB_ROUNDING=perturbed`` every result of ehlib's elementary functions moves by one ulp
 on a fixed pattern (:mod:`ehlib._libm`): what another C library or another CPU would compute.
@@ -24,7 +25,8 @@ from ehlib.files.csv_tables import DATA_DIR
 KINDS = {"baseline": ("baseline_study_perturbed.csv", []),
          "seeds": ("seed_study_perturbed.csv", []),
          "variants": ("variant_study_perturbed.csv", []),
-         "open-choices": ("open_choices_perturbed.csv", ["--choices", "none"])}
+         "open-choices": ("open_choices_perturbed.csv", ["--choices", "none",
+                                                         "--judge", "m=1"])}
 
 
 def main(argv):

@@ -265,6 +265,8 @@ async () => {
     title: h1 ? h1.innerText.replace(/#\s*$/, '').trim() : '',
     titleNumber: num ? num.innerText.trim() : '',
     documentTitle: document.title,
+    // the text a reader sees on the page (collapsed cells and dropdowns left out)
+    visibleChars: root.innerText.replace(/\s+/g, ' ').trim().length,
     nav: Array.from(document.querySelectorAll('.bd-sidebar-primary a, nav.bd-links a'))
               .map(a => ({href: a.href, text: a.innerText.trim()})),
   };
@@ -310,6 +312,16 @@ API = "book/api/"          # the API reference: docstrings, where "NaN" is vocab
 #: sections that show a NaN on purpose: chapter 11's bad logs (a log with a NaN, and its error)
 NAN_ON_PURPOSE = {("notebooks/11-your-own-periodic-system.html",
                    "A bad log is an error that says what is wrong")}
+
+
+def test_no_chapter_page_is_longer_than_a_chapter_should_be(rendered):
+    """Issue 40: no chapter renders more than about 30k characters of text a reader sees
+    (``tests/test_pages_teach.py`` measures the same on the notebooks, without a browser)."""
+    from tests.test_pages_teach import LONGEST_PAGE
+
+    long = {path: info["visibleChars"] for path, info in rendered.items()
+            if path.startswith("notebooks/") and info["visibleChars"] > 1.1 * LONGEST_PAGE}
+    assert not long, long
 
 
 def test_no_nan_in_rendered_text(rendered):

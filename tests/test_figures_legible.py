@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from ehlib.experiments import designs  # noqa: E402
-from ehlib.report import ledger, known_answers, plots, summaries
+from ehlib.report import ledger, known_answers, open_choices, plots, summaries
 from ehlib.studies import kinds
 from ehlib.core.ident import PeriodicARXModel  # noqa: E402
 from ehlib.files.csv_tables import DATA_DIR  # noqa: E402
@@ -179,7 +179,7 @@ def _drawings():
 
 def _choices():
     """The open-choices study's summary, as chapter 7's second page draws it."""
-    return summaries.open_choices_summary(summaries.read("open_choices"))
+    return open_choices.open_choices_summary(summaries.read("open_choices"))
 
 
 def _ladder():

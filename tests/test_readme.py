@@ -10,7 +10,7 @@ import importlib.util
 import pathlib
 
 from ehlib.experiments import designs
-from ehlib.report import ledger, summaries
+from ehlib.report import answer, ledger, prose
 from ehlib.rig import cam, params
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -58,11 +58,11 @@ def test_the_answer_says_what_the_ledger_says():
                 for d in ("paper-output", "paper-input"))
     first = _answer().split(". ")[0]
     assert ("does not reproduce" not in first) == holds, first
-    for label, design, change in summaries.ANSWER_ROWS:
+    for label, design, change in answer.ANSWER_ROWS:
         for rig in ("as-built", "sized"):
             did = ledger.lookup(claims, "iteration-1-improves", design, rig, change)["median"]
             kept = ledger.lookup(claims, "two-iterations-improve", design, rig, change)["median"]
-            cell = f"{summaries.ratio_words(did)} / {summaries.ratio_words(kept)}"
+            cell = f"| {prose.ratio_words(did)} / {prose.ratio_words(kept)}"
             row = next(line for line in README.splitlines() if line.startswith(f"| {label} |"))
             assert cell in row, (label, rig, cell, row)
 

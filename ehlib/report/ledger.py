@@ -681,15 +681,19 @@ def ledger(seed_study, baseline_study, variant_study=None, perturbed=None, open_
                             perturbed_median=float("nan"))[list(COLUMNS)]
     other = _ledger(*perturbed).set_index(["claim", "design", "rig", "change"])
     keys = list(zip(table.claim, table.design, table.rig, table.change))
-    missing = [k for k in keys if k not in other.index]
+    ran = np.array([k in other.index for k in keys])
+    missing = [k for k, r in zip(keys, ran) if not r and not k[3]]
     if missing:
         raise ValueError(f"perturbed: the perturbed studies have no rows for {missing[:3]}")
-    there = other.loc[keys]
-    table = table.assign(perturbed_direction=there.direction.to_numpy(),
-                         perturbed_size=there["size"].to_numpy(),
+    # an open choice the perturbed run did not judge (scripts/rounding_study.py runs the one
+    # the answer quotes) is "not run" there, and said so
+    there = other.reindex(keys)
+    table = table.assign(perturbed_direction=there.direction.fillna("").to_numpy(),
+                         perturbed_size=there["size"].fillna("").to_numpy(),
                          perturbed_median=there["median"].to_numpy())
     same = (table.direction == table.perturbed_direction) & (table["size"] == table.perturbed_size)
-    return table.assign(rounding=np.where(same, "same", "moves"))[list(COLUMNS)]
+    return table.assign(rounding=np.where(~ran, "not run", np.where(same, "same", "moves"))
+                        )[list(COLUMNS)]
 
 
 def _ledger(seed_study, baseline_study, variant_study=None, open_choices=None):

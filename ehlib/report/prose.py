@@ -276,3 +276,15 @@ def seed_ranges(seeds):
             start = b
     return ", ".join(f"{a}-{b}" if b - a >= 2 else (f"{a}, {b}" if b > a else f"{a}")
                      for a, b in runs)
+
+
+def ratio_words(v):
+    """A ratio as the tables and the prose show it: two decimals, "no result" where there is
+    none (infinite or NaN).
+
+    >>> from ehlib.report.prose import ratio_words
+
+    >>> ratio_words(0.531), ratio_words(float("inf"))
+    ('0.53', 'no result')
+    """
+    return f"{v:.2f}" if math.isfinite(v) else "no result"

@@ -238,7 +238,7 @@ def diagnosis_ladder(summary, paper_first=50 / 95, paper_second=22 / 95, axes=No
 
 def choices_heatmap(summary, value="did_1", seeds="screen", ax=None,
                     label="result / fresh nominal (median RMS)", vmax=1.8):
-    """The open choices as a heat map (:func:`ehlib.report.summaries.open_choices_summary`): one
+    """The open choices as a heat map (:func:`ehlib.report.open_choices.open_choices_summary`): one
     row a choice (in the study's order), one column a rig, the output-scheduled columns left of
     the input-scheduled ones; the colour and the number the median ``value`` over the ``seeds``
     set (green below 1: better than the nominal); grey with "–" where no seed gave a result."""
@@ -281,7 +281,7 @@ def choices_heatmap(summary, value="did_1", seeds="screen", ax=None,
 
 def decides_scatter(summary, by="dc_learning_gain", value="did_1", seeds="screen", ax=None):
     """What one property of the paper's design says of what it does
-    (:func:`ehlib.report.summaries.open_choices_summary`): each cell of the ``seeds`` set
+    (:func:`ehlib.report.open_choices.open_choices_summary`): each cell of the ``seeds`` set
     (choice, rig, scheduling) at its median ``by`` (log scale) and median ``value``; one colour
     a rig, filled output-scheduled, open input-scheduled; 1 (no change) as a line."""
     s = summary[summary.seeds == seeds].dropna(subset=[by, value])
