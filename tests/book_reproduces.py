@@ -27,7 +27,7 @@ HEADLINE, FIRST = PATHS["09-learning-from-the-measured-error"], PATHS["06-first-
 CHANGES = {
     "learning step 0.5 -> 0.4": (HEADLINE, _DESIGN.format("steps=((0.4, 0.1), (0.3, 0.05))")),
     "model order 2 -> 3": (HEADLINE, _DESIGN.format("order=3")),
-    "seed 0 -> 1": (FIRST, "import ehlib.experiments.procedure as _procedure\n"
+    "the shown seed + 1": (FIRST, "import ehlib.experiments.procedure as _procedure\n"
                     "_reproduce = _procedure.reproduce\n"
                     "_procedure.reproduce = lambda *a, seed=0, **k: _reproduce(*a, seed=seed + 1, **k)\n"),
 }

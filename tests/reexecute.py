@@ -101,7 +101,8 @@ def execute(path, env, out_dir, timeout=900, prelude=None):
 #: Seconds each notebook took (measured): the longest start first, so that no core is left
 #: alone with a long one at the end. A notebook not listed counts as a short one.
 SECONDS = {"09-learning-from-the-measured-error": 40, "07-second-iteration": 35,
-           "06-first-iteration": 30, "11-your-own-periodic-system": 30,
+           "06-first-iteration": 30, "11-your-own-periodic-system": 30, "07-what-decides": 30,
+           "06-modified-method": 15,
            "05-periodic-repetitive-control": 22, "08-conclusions-and-beyond": 15}
 
 

@@ -173,7 +173,7 @@ OPEN_CHOICES = {
     "no gate": {"gate": "none"},
 }
 #: The best choices of the screening together: the three single choices that kept the most
-#: (:func:`ehlib.report.summaries.best_choices`: the lowest median over the screened cells of
+#: (:func:`ehlib.report.open_choices.best_choices`: the lowest median over the screened cells of
 #: the error kept after two iterations over the baseline's, one value a setting), the best two
 #: and all three, chosen on :data:`SCREEN_SEEDS` and judged on the ledger's seeds.
 COMBINED = {"m=1, scalings 5-100%": {"nb": 1, "scalings": FINE_SCALINGS},
