@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..studies.kinds import OPEN_CHOICES
+from ..studies.kinds import COMBINED, OPEN_CHOICES
 
 
 #: The columns of :func:`open_choices_summary`, one row a cell (seeds set, choice, scheduling,
@@ -47,11 +47,12 @@ def open_choices_summary(study):
     return pd.DataFrame(rows, columns=list(OPEN_COLUMNS))
 
 
-def best_choices(summary, exclude=("as written", "no gate"), top=3):
+def best_choices(summary, exclude=("as written", "no gate", *COMBINED), top=3):
     """The single choices of the screening that did most for the paper's design: ranked by the
     median, over its cells (every rig and scheduling of the ``screen`` set), of what was kept
     after two iterations (``kept``), the best choice of each setting only (two values of m are
-    not combined). Returns the choice names, best first (at most ``top``)."""
+    not combined; the combinations of :data:`~ehlib.studies.kinds.COMBINED`, screened too, are
+    not single choices). Returns the choice names, best first (at most ``top``)."""
     s = summary[(summary.seeds == "screen") & ~summary.choice.isin(list(exclude))]
     if s.empty:
         raise ValueError("summary: no screened choices")
