@@ -165,6 +165,7 @@ CASES = {
     "nominal.Nominal": (lambda f: nominal.Nominal(Z[:3], Z[:3], Z[:3], Z[:3], periods=0),
                         "periods"),
     "nominal.periodic_mean": (lambda f: nominal.periodic_mean(Z, Z, 0), "period"),
+    "nominal.noise_rms": (lambda f: nominal.noise_rms(Z), "nominal"),
     "nominal_files.write_nominal": (lambda f: nominal_files.write_nominal(None, f["dir"] / "n.csv"),
                               "nominal"),
     "nominal_files.read_nominal": (lambda f: nominal_files.read_nominal(f["log"], period=-1), "period"),
@@ -174,6 +175,7 @@ CASES = {
                                    "folds"),
     "validation.fit_percent": (lambda f: validation.fit_percent(Z[:3], Z[:4]), "y, y_hat"),
     "validation.lag": (lambda f: validation.lag("model"), "model"),
+    "validation.sensor_noise_rms": (lambda f: validation.sensor_noise_rms("model", Z, Z), "model"),
     "validation.free_run": (lambda f: validation.free_run(LTI, Z, Z, -1), "start"),
     "validation.validate": (lambda f: validation.validate(G, Z, Z), "model"),
     "stability.verdict": (lambda f: stability.verdict(0.5, margin=1.0), "margin"),
@@ -189,6 +191,8 @@ CASES = {
     "controller_files.save_controller": (lambda f: controller_files.save_controller(
         CTRL, f["dir"] / "c.json"), "ctrl"),
     "controller_files.checksum": (lambda f: controller_files.checksum([1]), "data"),
+    "controller_files.sensor_faults_default": (
+        lambda f: controller_files.sensor_faults_default(0), "period"),
     "controller_files.load_controller_file": (lambda f: controller_files.load_controller_file(
         f["missing"]), "path"),
     "fixed_point.quantised": (lambda f: fixed_point.quantised([np.nan]), "x"),

@@ -129,14 +129,17 @@ def test_a_repeated_or_out_of_order_point_returns_its_last_command_and_moves_not
 
 def test_the_c_and_python_runtimes_agree_bit_for_bit_through_an_irregular_run(machine,
                                                                               tmp_path):
-    """Skipped, repeated and out-of-order points, a sensor NaN (the watchdog trips), a family
-    scheduled across and out of its speeds, clamping: the same commands and status."""
+    """Skipped, repeated and out-of-order points, a sensor NaN (held over), a failing sensor
+    (the watchdog trips), a family scheduled across and out of its speeds, clamping: the same
+    commands and status."""
     rng = np.random.default_rng(0)
     for name, folder in (("single", "cs"), ("family", "cf")):
         c = compiled(machine[name], tmp_path / folder)
         py = runtime.load_controller(machine[name])
         c.init()
         points = list(range(3 * N)) + [5, 5, 7, 6, 30, 29, 200, 250] + list(range(3 * N))
+        faults = controller_files.load_controller_file(machine["single"]).sensor_faults
+        burst = range(len(points) - N + 5, len(points) - N + 5 + faults)   # one period's
         speeds = np.linspace(SLOW_SPEED - 1, FAST_SPEED + 1, len(points))
         for i, p in enumerate(points):
             if name == "family" and i % 97 == 0:
@@ -144,11 +147,86 @@ def test_the_c_and_python_runtimes_agree_bit_for_bit_through_an_irregular_run(ma
                 py.set_speed(speeds[i])
             y = ev.reference()[p % N] + 1e-4 * rng.standard_normal() + (
                 0.05 if i % 211 == 0 else 0.0)
-            if i == len(points) - 20:
+            if i == 2 * N + 10 or i in burst:
                 y = float("nan")
             assert c.step_at(p, y) == py.step_at(p, y), (name, i, p)
             assert c.status() == py.status(), (name, i)
         assert py.status() & runtime.SENSOR and py.status() & runtime.WATCHDOG
+
+
+def test_a_lost_measurement_is_held_over_and_only_a_failing_sensor_trips(machine, tmp_path):
+    """Finding (issue 41): one NaN latched the fallback until init, worse than the machine's own
+    control for the rest of the run. A measurement that is not finite is held over as a point
+    skipped: the final error within 20% of a run without it and no trip; the file's
+    ``sensor_faults`` of them in one period trip the watchdog, one fewer does not."""
+    stored = controller_files.load_controller_file(machine["single"])
+    faults = stored.sensor_faults
+    assert faults == controller_files.sensor_faults_default(N) > 1
+    c = compiled(machine["single"], tmp_path / "c")
+
+    def lossy(lost):
+        state = {"i": 0}
+
+        def step(point, y):
+            i = state["i"]
+            state["i"] = i + 1
+            return c.step_at(point, float("nan") if i in lost else y)
+        return step
+
+    finals, status = {}, {}
+    for name, lost in (("clean", ()), ("one", {3000}), ("fewer", range(3000, 3000 + faults - 1)),
+                       ("failing", range(3000, 3000 + faults))):
+        c.init()
+        rms, _, _ = closed_loop(lossy(set(lost)))
+        finals[name], status[name] = float(np.mean(rms[-LAST:])), c.status()
+    print("lost measurements: final RMS um", {k: round(1e6 * v, 1) for k, v in finals.items()},
+          "status", status)
+    assert 3000 % N + faults <= N                          # the burst lies within one period
+    assert status["clean"] & runtime.SENSOR == 0
+    for name in ("one", "fewer"):
+        assert status[name] & runtime.SENSOR and not status[name] & runtime.WATCHDOG
+        assert finals[name] <= 1.2 * finals["clean"]
+    assert status["failing"] & runtime.WATCHDOG
+
+
+def test_the_watchdog_counts_the_sensor_noise_and_a_healthy_noisy_machine_does_not_trip(
+        machine, tmp_path, capsys):
+    """Finding (issue 41): the threshold was k times the nominal's noise-free error, while each
+    period's measured error is at least the sensor's noise: with more noise than error the
+    watchdog tripped on a healthy machine within a few periods. The threshold now adds the
+    noise fit estimated from the model's one-step error (design prints it). A job whose
+    reference lies 0.1 mm RMS from the nominal output of its log, on a machine whose noise is
+    three times the book machine's (0.3 mm), designed from its own logs: the measured error
+    exceeds the old threshold in most periods, and the watchdog does not trip."""
+    folder = tmp_path
+    noisy = 3 * ev.NOISE
+    for k, log in enumerate(("run1.csv", "run2.csv")):
+        u, y = ev.raw_log(60, seed=31 + k, noise=noisy, hold=7)
+        ev.write_log(folder / log, u, y, sample=True)
+    for log, out in (("run1.csv", "model.json"), ("run2.csv", "plant.json")):
+        assert main(["fit", "--csv", str(folder / log), "--period", str(N), "--order", "3",
+                     "--delay", "3", "--window", "5", "--units", "V,m",
+                     "--dt", repr(1.0 / (MIDDLE * N)), "--out", str(folder / out)]) == 0
+    kept = model_files.load_nominal(folder / "model.json").output
+    near = kept + 1e-4 * np.sqrt(2) * np.sin(2 * np.pi * np.arange(N) / N)
+    (folder / "lift.csv").write_text("reference\n" + "\n".join(map(repr, near.tolist())) + "\n")
+    capsys.readouterr()
+    status, out, _ = run(capsys, "design", folder / "model.json", "--reference",
+                         folder / "lift.csv", "--plant", folder / "plant.json", "--bounds=-7,7",
+                         "--out", folder / "noisy.json")
+    assert status == 0 and "the sensor's noise" in out and "s = " in out
+    stored = controller_files.load_controller_file(folder / "noisy.json")
+    assert 0.8 * noisy < stored.noise_rms < 1.25 * noisy      # fit's estimate of it
+    r = runtime.load_controller(folder / "noisy.json")
+    machine_ = ev.EngineValve(seed=41, noise=noisy, drift=ev.DRIFT)
+    y, x, _ = machine_.run_controller(r.step_at, PERIODS * N)
+    measured = ev.period_rms(near, y)
+    old = stored.watchdog_k * stored.nominal_rms
+    print(f"noise {1e6 * noisy:.0f} um: threshold {1e6 * stored.threshold:.0f} um (old "
+          f"{1e6 * old:.0f}), measured per period {1e6 * np.median(measured):.0f} um (median), "
+          f"true {1e6 * np.median(ev.period_rms(near, x)):.0f} um")
+    assert np.mean(measured > old) > 0.5                       # the old threshold: a trip
+    assert not r.status() & runtime.WATCHDOG
 
 
 # --- 2 and 3. robustness a check states, and the watchdog ---------------------------------
@@ -200,19 +278,19 @@ def test_check_agrees_with_a_simulation_of_the_slowed_plant(machine, slow):
 def test_a_plant_slower_than_the_range_trips_the_watchdog_and_does_no_harm(machine, seed):
     """Finding: on a plant 20% slower the controller diverged (1.69x a period, the input at its
     limit). On a plant 20% slower than the design's range the loop is stable or its watchdog
-    trips within 3 periods of the error passing k times the nominal's; its final error is at most
-    1.2 times the nominal input's on that plant."""
+    trips within 3 periods of the measured error passing its threshold (k times the nominal's
+    error with the sensor's noise on top); its final error is at most 1.2 times the nominal
+    input's on that plant."""
     stored = controller_files.load_controller_file(machine["single"])
     slow = 1.2 * stored.robustness["timescale"][1]
     c = runtime.load_controller(machine["single"])
-    rms, _, _ = closed_loop(c.step_at, slow=slow, seed=seed)
+    rms, measured, _ = closed_loop(c.step_at, slow=slow, seed=seed)
     nominal = nominal_rms(slow=slow, seed=seed)
-    limit = stored.watchdog_k * stored.nominal_rms
-    above = np.flatnonzero(rms > limit)
+    above = np.flatnonzero(measured > stored.threshold)
     tripped = bool(c.status() & runtime.WATCHDOG)
     ratio = rms[-LAST:].mean() / nominal[-LAST:].mean()
     worse = np.flatnonzero(rms > nominal)
-    print(f"slow {slow:.2f}, seed {seed}: tripped {tripped}, periods above k x nominal "
+    print(f"slow {slow:.2f}, seed {seed}: tripped {tripped}, periods measured above the threshold "
           f"{above.tolist()}, first period worse than the nominal {worse[:1].tolist()}, "
           f"final / nominal {ratio:.3f}")
     assert tripped or not above.size
@@ -232,7 +310,11 @@ def test_status_reports_the_trip_and_the_speed_out_of_range(machine, tmp_path):
     c.set_speed(MIDDLE)
     assert c.status() == 0
     c.step_at(1, float("inf"))
-    assert c.status() == runtime.WATCHDOG | runtime.SENSOR
+    assert c.status() == runtime.SENSOR                         # held over, not tripped
+    stored = controller_files.controller_from_dict(fam["members"][0])
+    for point in range(2, 2 + stored.sensor_faults):
+        c.step_at(point, float("nan"))
+    assert c.status() == runtime.WATCHDOG | runtime.SENSOR      # a sensor that keeps failing
 
 
 # --- 1. speeds: a family ----------------------------------------------------------------

@@ -31,14 +31,14 @@ from ..core.checks import integer, number
 from ..core.fixed_point import quantised
 from ..core.ident import PeriodicARXModel
 from ..core.learning import harmonic_basis
-from ..core.nominal import Nominal, periodic_mean
+from ..core.nominal import Nominal, noise_rms as nominal_noise_rms, periodic_mean
 from ..core.stability import MARGIN, check_model
 from ..core.instrumental import fit_periodic_iv
 from ..core.structure_by_prediction import METHODS, choose_by_prediction
 from ..deploy import export as exporting
 from ..files import logs, model_files
 from ..files.controller_files import (WATCHDOG_K, StoredController, load_controller_file,
-                                     save_controller)
+                                     save_controller, sensor_faults_default)
 from ..files.family_files import ControllerFamily, save_family
 from ..files.csv_tables import LogError
 from ..files.model_files import load_model, save_model
@@ -226,6 +226,10 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
                                 units=None if units is None else tuple(units))
     fitted_on = {"log": pathlib.Path(csv).name, "samples": int(u.size), "period": period,
                  "nominal": source, "command": "python -m ehlib fit", "method": method}
+    try:                                   # the watchdog's noise (design): white on the output
+        fitted_on["sensor_noise_rms"] = validation.sensor_noise_rms(model, du, dy, period=period)
+    except ValueError:                     # a log too short to score: no estimate kept
+        pass
     if choice is not None:
         rows = choice.table.round(4).to_dict(orient="records")
         fitted_on["structure"] = {"rule": choice.rule, "table": [
@@ -527,7 +531,7 @@ def _consistent(model, other, model_path, plant_path):
 
 def design(model_path, reference, out, nominal="model", q_order=4, plant=None, margin=MARGIN,
            law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output", gain=1.0,
-           bounds=None, require=None, watchdog=WATCHDOG_K, robustness=True):
+           bounds=None, require=None, watchdog=WATCHDOG_K, robustness=True, noise=None):
     """Design a controller on a model file for a reference and write it, if it passes.
 
     The repetitive law: the controller of eq. (15) on the model (its update ``gain``) and its
@@ -576,6 +580,12 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         ``"gain=LO:HI,timescale=LO:HI"``: the plant change the design must be stable over.
     watchdog : float, optional
         The watchdog's factor k (default 1.5); 0 or None: no watchdog.
+    noise : float, optional
+        The RMS of the sensor's noise over one period, in the output's units, that the watchdog
+        adds to the nominal input's error (default: the estimate ``fit`` kept in the model file,
+        :func:`ehlib.core.validation.sensor_noise_rms`; else the nominal's spread from period to
+        period, :func:`ehlib.core.nominal.noise_rms`, when it was estimated from a log; else 0,
+        with a warning).
     robustness : bool, optional
         Compute the range of plant change (default True; required by ``require``).
 
@@ -626,15 +636,35 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
                          f"{u_nom.max():.4g}, outside {bounds[0]:g} .. {bounds[1]:g}")
     r_delta = r - y_nom
     nominal_rms = float(np.sqrt(np.mean(np.square(r_delta))))
+    kept_noise = model_files.fitted_on(model_path).get("sensor_noise_rms")
+    if noise is not None:
+        noise = number("noise", noise, low=0)
+        noise_source = "as given"
+    elif isinstance(kept_noise, (int, float)) and np.isfinite(kept_noise) and kept_noise >= 0:
+        noise = float(kept_noise)
+        noise_source = ("estimated by fit from the model's one-step error on its log, as white "
+                        "noise on the measured output")
+    elif nominal_noise_rms(n) is not None:
+        noise = nominal_noise_rms(n)
+        noise_source = (f"the nominal's spread over its {n.periods} periods, an upper bound "
+                        f"where its log carries an excitation")
+    else:
+        noise, noise_source = 0.0, "none assumed"
+        if watchdog not in (None, 0):
+            warnings.warn(f"the watchdog assumes no sensor noise (the nominal, {source}, does "
+                            f"not say how it spreads from period to period): a healthy machine "
+                            f"measures its noise on top of the nominal's error, and a threshold "
+                            f"without it can trip on the noise alone; give --noise RMS", stacklevel=2)
     names = (pathlib.Path(model_path).name, None if plant is None else pathlib.Path(plant).name)
     common = dict(nominal_input=u_nom, nominal_output=y_nom, reference=r, dt=model.dt,
                   units=model.units, margin=float(margin), bounds=bounds,
                   nominal_rms=nominal_rms if watchdog not in (None, 0) and nominal_rms > 0
                   else None, watchdog_k=WATCHDOG_K if watchdog in (None, 0) else watchdog,
+                  noise_rms=noise, sensor_faults=sensor_faults_default(N),
                   model={"A": model.A.tolist(), "B": model.B.tolist(), "delay": model.delay},
                   source={"model": names[0], "plant": names[1],
                           "reference": pathlib.Path(reference).name, "nominal": source})
-    details = {"nominal_rms": nominal_rms}
+    details = {"nominal_rms": nominal_rms, "noise_rms": noise, "noise_source": noise_source}
     deviation_bounds = None if bounds is None else (bounds[0] - u_nom, bounds[1] - u_nom)
     if law == "repetitive":
         controller = repetitive.RepetitiveController(model, q_order=q_order,

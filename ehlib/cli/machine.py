@@ -118,8 +118,13 @@ def _arguments(name, p):
                             "change is smaller")
         p.add_argument("--watchdog", type=float, default=1.5,
                        help="the runtime falls back to the nominal input when two periods in a "
-                            "row exceed K times the nominal input's RMS error (default 1.5; 0: "
-                            "none)")
+                            "row measure an RMS error above K sqrt(e^2 + s^2), e the nominal "
+                            "input's RMS error and s the sensor's noise (default 1.5; 0: none)")
+        p.add_argument("--noise", type=float, default=None,
+                       help="s, the sensor's RMS noise in the output's units (default: fit's "
+                            "estimate from the model's one-step error, kept in the model file; "
+                            "else the nominal's spread from period to period; else 0, with a "
+                            "warning)")
         p.add_argument("--out", required=True, help="the controller file to write (JSON)")
     elif name == "check":
         p.add_argument("model", help="a model file written by `fit` or model.save")
@@ -250,7 +255,7 @@ def _design(args):
                            q_order=args.q_order, plant=args.plant, margin=args.margin,
                            law=args.law, band=args.band, mu=args.mu, step=args.step,
                            gain=args.gain, bounds=args.bounds, require=args.require,
-                           watchdog=args.watchdog)
+                           watchdog=args.watchdog, noise=args.noise)
     print(f"design: {args.law} law on {args.model} (nominal: {done.nominal_source})")
     for radius in done.radii:
         print("  " + radius.text())
@@ -263,11 +268,15 @@ def _design(args):
         print(f"  update gain {args.gain:g}: the loop feeds back "
               f"{done.details['noise_fed_back']:.2f} times the sensor's noise into the output "
               f"(on the model)")
-    watch = done.ctrl.nominal_rms
-    print("  watchdog: " + ("none" if watch is None else
-                             f"falls back to the nominal input when two periods in a row exceed "
-                             f"{done.ctrl.watchdog_k:g} x {watch:.4g}{_unit(done.ctrl, 1)} RMS "
-                             f"(the nominal input's error)"))
+    c, unit = done.ctrl, _unit(done.ctrl, 1)
+    print("  watchdog: " + ("none" if c.threshold is None else
+                             f"falls back to the nominal input when two periods in a row measure "
+                             f"an RMS error above {c.watchdog_k:g} x sqrt(e^2 + s^2) = "
+                             f"{c.threshold:.4g}{unit}, with e = {c.nominal_rms:.4g}{unit} the "
+                             f"nominal input's error and s = {c.noise_rms:.4g}{unit} the sensor's "
+                             f"noise ({done.details['noise_source']}); {c.sensor_faults} "
+                             f"measurements not finite in one period trip it, fewer are held "
+                             f"over"))
     if not done.accepted:
         print(f"refused: {done.reason}; nothing written")
         return 1
@@ -313,7 +322,9 @@ def _check_family(args):
     for v, m in zip(fam.speeds, fam.members):
         for r in m.radii:
             ok &= r.get("verdict") == "stable"
-            print(f"  at {v:g} rev/s: {r.get('name')} on {r.get('on')}: {r.get('radius')}: "
+            radius = r.get("radius")
+            shown = f"{radius:.4f}" if isinstance(radius, (int, float)) else f"{radius}"
+            print(f"  at {v:g} rev/s: {r.get('name')} on {r.get('on')}: {shown}: "
                   f"{r.get('verdict')}")
     rows = fam.checks.get("rows", [])
     stable = [r["speed"] for r in rows if r["stable"]]

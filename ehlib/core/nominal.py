@@ -132,3 +132,25 @@ def periodic_mean(u, y, period):
     return Nominal(input=U.mean(axis=0), output=Y.mean(axis=0),
                    input_se=U.std(axis=0, ddof=1) / root, output_se=Y.std(axis=0, ddof=1) / root,
                    periods=periods)
+
+
+def noise_rms(nominal):
+    """The RMS over one period of the output's spread from period to period about a nominal
+    estimated from a log: ``sqrt(mean_j sigma_j^2)`` with ``sigma_j = output_se[j] sqrt(P)``
+    (:func:`periodic_mean`'s standard error times the square root of its P periods: each
+    point's standard deviation over the periods). With the log taken under the nominal input
+    alone it is the sensor's noise and the machine's own variation; with an excitation in the
+    log, an upper bound on them. None for a nominal given, not estimated (``periods`` 1).
+
+    >>> import numpy as np
+    >>> from ehlib.core.nominal import noise_rms, periodic_mean
+    >>> y = np.tile([1.0, 2.0], 50) + 0.1 * np.tile([1.0, 1.0, -1.0, -1.0], 25)
+    >>> round(noise_rms(periodic_mean(0 * y, y, 2)), 3)      # +-0.1 every other period
+    0.101
+    """
+    if not isinstance(nominal, Nominal):
+        raise ValueError(f"nominal: expected a Nominal, got {type(nominal).__name__}")
+    if nominal.periods == 1:
+        return None
+    se = np.asarray(nominal.output_se, dtype=float)
+    return float(np.sqrt(np.mean(se * se) * nominal.periods))

@@ -230,3 +230,27 @@ def _rms(e):
 
 def _fit_or_nan(y, y_hat):
     return fit_percent(y, y_hat) if np.ptp(y) > 0 else np.nan
+
+
+def sensor_noise_rms(model, u, y, period=None):
+    """The RMS of white noise on the measured output that explains ``model``'s one-step
+    prediction error on the log ``(u, y)``: with ``y = y_true + v`` and ``A(q) y_true = B(q) u``
+    (eq. 9 without an equation error), the one-step error of eq. (12) is ``e = A(q) v``, whose
+    variance at point j is ``sigma^2 sum_i a_{j,i}^2`` (``a_{j,0} = 1``), so
+
+        sigma = rms(e) / sqrt(mean_j sum_i a_{j,i}^2).
+
+    The sensor's noise where the model's structure is right; the model's error adds to it.
+    ``period``: N for a time-invariant model, as :func:`validate`.
+
+    >>> import numpy as np
+    >>> from ehlib.core import ident, validation
+    >>> true = ident.random_periodic_arx(period=10, na=2, nb=1, delay=1, seed=0)
+    >>> u = np.random.default_rng(1).standard_normal(20000)
+    >>> v = 0.1 * np.random.default_rng(2).standard_normal(u.size)
+    >>> round(validation.sensor_noise_rms(true, u, true.simulate(u) + v), 2)
+    0.1
+    """
+    A, _ = _tables(model)
+    figures = validate(model, u, y, period=period)
+    return float(figures.one_step_rms / np.sqrt(np.mean(np.sum(A * A, axis=1))))

@@ -27,8 +27,8 @@ fit in 32 bits and the scale reproduces each value to the last bit. Three format
   ``ehlib_init`` instead. ``ehlib_set_speed`` schedules a family between its speeds;
   ``ehlib_status`` reports the flags ``EHLIB_STATUS_WATCHDOG`` (tripped: the nominal input
   alone), ``EHLIB_STATUS_SPEED_OUT_OF_RANGE``, ``EHLIB_STATUS_POINT_IRREGULAR``,
-  ``EHLIB_STATUS_CLAMPED`` and ``EHLIB_STATUS_SENSOR`` (a measurement not finite: the watchdog
-  trips). The caller provides the state's memory, ``ehlib_state_size()`` bytes aligned for a
+  ``EHLIB_STATUS_CLAMPED`` and ``EHLIB_STATUS_SENSOR`` (a measurement not finite: held over
+  as a point skipped; the file's ``sensor_faults`` of them in one period trip the watchdog). The caller provides the state's memory, ``ehlib_state_size()`` bytes aligned for a
   ``double``. The arithmetic is the one of :class:`ehlib.deploy.runtime.Runtime`, term by term
   in the same order; compiled without contraction of multiply-adds (C99's default,
   ``-std=c99``) on an IEEE-754 machine it gives the same commands to the last bit.
@@ -123,8 +123,9 @@ def _header_data(ctrl):
             "q_order": ctrl.q_order, "width": ctrl.width,
             "bounds": None if ctrl.bounds is None else list(ctrl.bounds),
             "watchdog": None if ctrl.nominal_rms is None else {
-                "nominal_rms": ctrl.nominal_rms, "k": ctrl.watchdog_k,
-                "threshold": ctrl.watchdog_k * ctrl.nominal_rms}}
+                "nominal_rms": ctrl.nominal_rms, "noise_rms": ctrl.noise_rms,
+                "k": ctrl.watchdog_k, "threshold": ctrl.threshold},
+            "sensor_faults": ctrl.sensor_faults}
 
 
 def export(ctrl, fmt, folder):
@@ -281,9 +282,9 @@ def _tables_c(members):
         arrays.append(f"static const double Q_SCALE = {_scale(e)};\n")
     watchdog = all(m.nominal_rms is not None for m in members)
     if watchdog:
-        values = ", ".join(_double(m.watchdog_k * m.nominal_rms).split()[0] for m in members)
+        values = ", ".join(_double(m.threshold).split()[0] for m in members)
         arrays.append(f"static const double THRESHOLDS[{len(members)}] = {{{values}}};"
-                      f"  /* k times the nominal input's RMS error */\n")
+                      f"  /* k sqrt(nominal^2 + noise^2), RMS error */\n")
         accessors.append("#define THRESHOLD(s) ((1.0 - (s)->a) * THRESHOLDS[(s)->lo] + (s)->a * "
                          "THRESHOLDS[(s)->hi])" if family else "#define THRESHOLD(s) THRESHOLDS[0]")
     if members[0].bounds is not None:
@@ -344,6 +345,7 @@ def c_source(ctrl):
     source = _template(SOURCE).substitute(
         about=about, period=N, preview=L, width=width, reach=h, ring=N + h + 1,
         members=len(members), nearest=int(nearest), watchdog=int(watchdog),
+        sensor_faults=min(m.sensor_faults for m in members),
         bounded=int(first.bounds is not None), tables=arrays, accessors=accessors, step=step,
         command_of=command_of)
     return header, source

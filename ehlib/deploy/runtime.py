@@ -15,10 +15,14 @@ What a machine in service needs beside the law (issue 35):
   (repeated, or out of order) changes nothing: it returns the command computed last for that
   point. Either sets :data:`POINT_IRREGULAR`. A point >= N is taken modulo N (and flagged).
 * **a watchdog.** The RMS error of each period (over the points measured in it) is compared
-  with ``k`` times the nominal input's (recorded at the design, ``k`` 1.5 by default): two
-  periods above it in a row, or a measurement that is not finite, latch :data:`WATCHDOG`
-  (and :data:`SENSOR` for the measurement) and from then on the command is the nominal input
-  alone, until :meth:`Runtime.init`.
+  with the file's threshold, ``k`` times the nominal input's error with the sensor's noise on
+  top (:attr:`ehlib.files.controller_files.StoredController.threshold`; ``k`` 1.5 by default):
+  two periods above it in a row latch :data:`WATCHDOG`, and from then on the command is the
+  nominal input alone, until :meth:`Runtime.init`.
+* **a measurement that is not finite** sets :data:`SENSOR` and is stepped as a point skipped
+  is (its error held at the last one measured, the law's command returned: one lost sample
+  does not move the command to another table); the file's ``sensor_faults`` of them within
+  one period latch :data:`WATCHDOG` as above (a sensor that keeps failing).
 * **input limits.** With bounds the command is clamped to them (:data:`CLAMPED`), and the
   repetitive memory keeps what was applied (anti-windup).
 * **speed.** A family schedules between its members by :meth:`Runtime.set_speed`
@@ -44,7 +48,8 @@ SPEED_OUT_OF_RANGE = 2
 POINT_IRREGULAR = 4
 #: A command was clamped to the bounds since init.
 CLAMPED = 8
-#: A measurement was not finite (the watchdog tripped on it).
+#: A measurement was not finite since init (held over; ``sensor_faults`` in a period trip the
+#: watchdog).
 SENSOR = 16
 #: The periods above the watchdog's threshold in a row that trip it.
 TRIP_PERIODS = 2
@@ -119,9 +124,9 @@ class Runtime:
         self.bounds = first.bounds
         self.members = [{"W": m.W.tolist(), "r": m.reference.tolist(),
                          "u_nom": m.nominal_input.tolist(), "ff": m.feedforward.tolist(),
-                         "threshold": (m.watchdog_k * m.nominal_rms
-                                       if m.nominal_rms is not None else None)}
+                         "threshold": m.threshold}
                         for m in members]
+        self.sensor_faults = min(m.sensor_faults for m in members)
         self.watchdog = all(m["threshold"] is not None for m in self.members)
         self.init()
 
@@ -135,6 +140,7 @@ class Runtime:
         self.tripped = False
         self._clear()
         self.sum_sq, self.count, self.over = 0.0, 0, 0
+        self.bad = 0
         if self.speeds is None:
             self.in_range = True
             self._select(0, 0, 0.0)
@@ -208,9 +214,9 @@ class Runtime:
             point %= N
             self.flags |= POINT_IRREGULAR
         y = float(measured_output)
-        if not math.isfinite(y):
-            self.tripped = True
-            self.flags |= WATCHDOG | SENSOR
+        finite = math.isfinite(y)
+        if not finite:
+            self.flags |= SENSOR
         ahead = (point - self.k % N) % N
         if ahead > N // 2:                                 # repeated, or out of order
             self.flags |= POINT_IRREGULAR
@@ -221,12 +227,19 @@ class Runtime:
             self._boundary()
             self._advance(None)
         self._boundary()
+        if not finite:                                     # held over, as a point skipped
+            self.bad += 1
+            if self.bad >= self.sensor_faults:
+                self.tripped = True
+                self.flags |= WATCHDOG
+            return self._advance(None)
         return self._advance(y)
 
     def _boundary(self):
         """At the first point of a period: the watchdog's verdict on the period before."""
         if self.k % self.N or self.k == 0:
             return
+        self.bad = 0
         if self.watchdog and self.in_range and not self.tripped and self.count:
             limit = self.threshold
             self.over = self.over + 1 if self.sum_sq > limit * limit * self.count else 0

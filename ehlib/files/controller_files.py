@@ -16,15 +16,22 @@ The file is a JSON object::
      "period": N, "dt": s or null, "units": [input, output] or null,
      "q_order": q, "L": d + nb, "tables": {"nominal_input": [N], "nominal_output": [N],
      "reference": [N], "feedforward": [N], "weights": [[...] N rows] (repetitive)},
-     "bounds": [lower, upper] or null, "watchdog": {"nominal_rms": e, "k": 1.5} or null,
+     "bounds": [lower, upper] or null,
+     "watchdog": {"nominal_rms": e, "noise_rms": s, "k": 1.5} or null, "sensor_faults": M,
      "robustness": {...the range of plant change checked...}, "model": {...} or null,
      "radii": [...the checks it passed...], "margin": m, "settings": {...}, "source": {...},
      "checksum": "sha256:..."}
 
 ``bounds`` are the command's limits (the runtime clamps its command to them); ``watchdog``
-the RMS error of one period that the nominal input gave at the design (``nominal_rms``) and the
-factor ``k``: the runtime falls back to the nominal input once two periods in a row exceed ``k``
-times it (:mod:`ehlib.deploy.runtime`); ``robustness`` the range of gain and time scale of the
+the RMS error of one period that the nominal input gave at the design (``nominal_rms``, the
+nominal's periodic mean against the reference), the RMS of the sensor's noise in one period
+that the design assumed (``noise_rms``; 0 in a file of before it) and the factor ``k``: the
+runtime falls back to the nominal input once two periods in a row measure an RMS error above
+the threshold ``k sqrt(nominal_rms^2 + noise_rms^2)`` (:attr:`StoredController.threshold`: a
+healthy machine measures its noise on top of the nominal's error, so a threshold without it
+trips on the noise alone); ``sensor_faults`` the non-finite measurements in one period that
+latch the fallback (fewer are each stepped as a point skipped: :mod:`ehlib.deploy.runtime`;
+absent in a file of before it: 1, a single one latches); ``robustness`` the range of gain and time scale of the
 plant over which the design's lifted radius stays below ``1 - margin``
 (:func:`ehlib.core.robustness.robust_range`); ``model`` the periodic model designed on (A, B,
 delay), so that a family of controllers can be checked between its speeds. A version 1 file
@@ -58,6 +65,13 @@ VERSION = 2
 #: The watchdog's factor by default: a period whose RMS error exceeds this many times the
 #: nominal input's, twice in a row, trips it.
 WATCHDOG_K = 1.5
+
+
+def sensor_faults_default(period):
+    """The non-finite measurements in one period that latch the fallback by default: 5% of the
+    period's points, at least one (a few lost samples are each held over; a sensor that keeps
+    failing is not)."""
+    return max(1, integer("period", period, low=1) // 20)
 LAWS = ("repetitive", "learning")
 TABLES = ("nominal_input", "nominal_output", "reference", "feedforward")
 
@@ -100,6 +114,11 @@ class StoredController:
         watchdog (None: no watchdog).
     watchdog_k : float, optional
         The watchdog's factor (default :data:`WATCHDOG_K`).
+    noise_rms : float, optional
+        The RMS of the sensor's noise over one period the design assumed (default 0: none).
+    sensor_faults : int, optional
+        The non-finite measurements in one period that latch the fallback (default 1, as a
+        file of before this field: a single one).
     robustness : dict, optional
         The range of plant change checked (:func:`ehlib.core.robustness.robust_range`).
     model : dict, optional
@@ -141,6 +160,8 @@ class StoredController:
     bounds: tuple | None = None
     nominal_rms: float | None = None
     watchdog_k: float = WATCHDOG_K
+    noise_rms: float = 0.0
+    sensor_faults: int = 1
     robustness: dict = field(default_factory=dict)
     model: dict | None = None
 
@@ -185,6 +206,24 @@ class StoredController:
                 or not math.isfinite(k) or k <= 1:
             raise ValueError(f"watchdog_k: expected a factor > 1, got {k!r}")
         self.watchdog_k = float(k)
+        s = self.noise_rms
+        if isinstance(s, bool) or not isinstance(s, (int, float, np.floating)) \
+                or not math.isfinite(s) or s < 0:
+            raise ValueError(f"noise_rms: expected an RMS noise >= 0, got {s!r}")
+        self.noise_rms = float(s)
+        self.sensor_faults = integer("sensor_faults", self.sensor_faults, low=1)
+
+    @property
+    def threshold(self):
+        """The watchdog's threshold on one period's measured RMS error,
+        ``k sqrt(nominal_rms^2 + noise_rms^2)`` (``k nominal_rms`` exactly without noise), or
+        None without a watchdog."""
+        if self.nominal_rms is None:
+            return None
+        if self.noise_rms == 0.0:
+            return self.watchdog_k * self.nominal_rms
+        e, s = self.nominal_rms, self.noise_rms
+        return self.watchdog_k * math.sqrt(e * e + s * s)
 
     @property
     def period(self):
@@ -239,7 +278,9 @@ def controller_to_dict(ctrl):
             "margin": ctrl.margin, "settings": dict(ctrl.settings), "source": dict(ctrl.source),
             "bounds": None if ctrl.bounds is None else list(ctrl.bounds),
             "watchdog": None if ctrl.nominal_rms is None else {"nominal_rms": ctrl.nominal_rms,
+                                                               "noise_rms": ctrl.noise_rms,
                                                                "k": ctrl.watchdog_k},
+            "sensor_faults": ctrl.sensor_faults,
             "robustness": dict(ctrl.robustness), "model": ctrl.model}
     data["checksum"] = checksum(data)
     return data
@@ -377,6 +418,9 @@ def controller_from_dict(data, source="data"):
                                 else watchdog.get("nominal_rms"),
                                 watchdog_k=WATCHDOG_K if watchdog is None
                                 else watchdog.get("k", WATCHDOG_K),
+                                noise_rms=0.0 if watchdog is None
+                                else watchdog.get("noise_rms", 0.0),
+                                sensor_faults=data.get("sensor_faults", 1),
                                 robustness=dict(data.get("robustness") or {}),
                                 model=data.get("model"), **arrays)
     except ValueError as exc:

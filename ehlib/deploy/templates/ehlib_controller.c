@@ -10,6 +10,7 @@ ${about}#include <stdint.h>
 #define WATCHDOG ${watchdog}
 #define BOUNDED ${bounded}
 #define TRIP_PERIODS 2
+#define SENSOR_FAULTS ${sensor_faults}
 ${tables}
 ${accessors}
 typedef struct {
@@ -20,6 +21,7 @@ typedef struct {
     double sum_sq;            /* the squared errors measured in the present period */
     unsigned long count;      /* the points measured in it */
     unsigned int over;        /* periods in a row above the watchdog's threshold */
+    unsigned int bad;         /* measurements not finite in the present period */
     int flags;                /* EHLIB_STATUS_* seen since ehlib_init */
     int tripped;              /* the watchdog tripped: the nominal input alone */
     int in_range;             /* the speed is within the family's */
@@ -44,6 +46,7 @@ void ehlib_init(void *state)
     s->sum_sq = 0.0;
     s->count = 0;
     s->over = 0;
+    s->bad = 0;
     s->flags = 0;
     s->tripped = 0;
     s->in_range = (MEMBERS == 1);
@@ -115,6 +118,7 @@ static double clamped(ehlib_state *s, double command)
 static void boundary(ehlib_state *s)
 {
     if (s->k % N != 0 || s->k == 0) return;
+    s->bad = 0;
 #if WATCHDOG
     if (s->in_range && !s->tripped && s->count) {
         double limit = THRESHOLD(s);
@@ -157,15 +161,13 @@ double ehlib_step_at(void *state, size_t point, double measured_output)
 {
     ehlib_state *s = (ehlib_state *)state;
     unsigned int p, ahead, m;
+    int finite = (measured_output - measured_output == 0.0);
     if (point >= (size_t)N) {
         point %= (size_t)N;
         s->flags |= EHLIB_STATUS_POINT_IRREGULAR;
     }
     p = (unsigned int)point;
-    if (!(measured_output - measured_output == 0.0)) {     /* not finite */
-        s->tripped = 1;
-        s->flags |= EHLIB_STATUS_WATCHDOG | EHLIB_STATUS_SENSOR;
-    }
+    if (!finite) s->flags |= EHLIB_STATUS_SENSOR;
     ahead = (p + N - (unsigned int)(s->k % N)) % N;
     if (ahead > N / 2) {                                   /* repeated, or out of order */
         s->flags |= EHLIB_STATUS_POINT_IRREGULAR;
@@ -177,6 +179,14 @@ double ehlib_step_at(void *state, size_t point, double measured_output)
         (void)advance(s, 0, 0.0);
     }
     boundary(s);
+    if (!finite) {                                         /* held over, as a point skipped */
+        s->bad++;
+        if (s->bad >= SENSOR_FAULTS) {
+            s->tripped = 1;
+            s->flags |= EHLIB_STATUS_WATCHDOG;
+        }
+        return advance(s, 0, 0.0);
+    }
     return advance(s, 1, measured_output);
 }
 

@@ -10,7 +10,7 @@ ${sample_time}
 #define EHLIB_STATUS_SPEED_OUT_OF_RANGE 2  /* the speed is outside the family's, or not set */
 #define EHLIB_STATUS_POINT_IRREGULAR 4     /* a point skipped, repeated or out of order */
 #define EHLIB_STATUS_CLAMPED 8             /* a command clamped to the bounds */
-#define EHLIB_STATUS_SENSOR 16             /* a measurement that is not finite */
+#define EHLIB_STATUS_SENSOR 16             /* a measurement not finite (held over) */
 
 size_t ehlib_state_size(void);
 void ehlib_init(void *state);
