@@ -337,7 +337,8 @@ SCALED = ("paper-output", "paper-input", "modified-structure")
 #: seeds (a row per choice, rig and scheduling; ``change`` names the choice). The choice "no
 #: gate" is the paper's procedure as written, without our gates: what the design did, beside
 #: what our gate kept (the design as named).
-OPEN_CLAIMS = ("lifted-stable", "iteration-1-improves", "two-iterations-improve",
+OPEN_CLAIMS = ("lifted-stable", "iteration-1-improves", "iteration-2-improves",
+               "two-iterations-improve",
                "iteration-1-improves-max", "two-iterations-improve-max")
 _PER_DESIGN = ("periodic-model-predicts-better", "largest-difference-near-nose", "lifted-stable",
                "stable-on-validation-model", "iteration-1-improves", "iteration-2-improves",
