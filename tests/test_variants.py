@@ -228,6 +228,8 @@ def test_a_cell_of_the_mechanism_study_reproduces_its_file():
     cell = stored[(stored.rig == "sized") & (stored.seed == seed)].reset_index(drop=True)
     fresh = jobs.mechanism_job(("sized", seed)).reset_index(drop=True)
     assert len(cell) == len(fresh) > 0
+    # the no-Q loop's fixed point leaves nothing: its share, about 1e-12, is rounding (the
+    # study's workers run one BLAS thread, this process more), zero to within 1e-9
     for column in ("dc_learning_gain", "b_ratio", "radius", "fixed_point_share"):
-        np.testing.assert_allclose(fresh[column], cell[column], rtol=1e-5, atol=1e-12,
+        np.testing.assert_allclose(fresh[column], cell[column], rtol=1e-5, atol=1e-9,
                                    err_msg=column)
