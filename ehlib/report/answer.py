@@ -134,15 +134,15 @@ def answer_text(claims, mechanism):
         f"Our acceptance test, which the paper does not have, kept after two iterations "
         f"{pair(out_.kept, in_.kept)} of the baseline's RMS error; the paper reached "
         f"{out_.paper_kept:.2f}.",
-        (f"Of the {len(rigs)} rigs we simulate, the design as written keeps an improvement "
-         f"on {len(set(paper_works.rig))}: {where(paper_works)}." if len(paper_works) else
+        (f"On {len(set(paper_works.rig))} of our {len(rigs)} rigs the design as written keeps "
+         f"an improvement: {where(paper_works)}." if len(paper_works) else
          f"It keeps an improvement on none of the {len(rigs)} rigs we simulate."),
         f"Of the choices the paper leaves open, the one that decides is the degree m of the "
         f"input polynomial B: with m = 1 instead of 18 the first result on the rig as built is "
         f"{pair(m1_ab.loc['paper-output', 'did_1'], m1_ab.loc['paper-input', 'did_1'])} and "
         f"what is kept {pair(m1_ab.loc['paper-output', 'kept'], m1_ab.loc['paper-input', 'kept'])}"
-        f"; its second iteration had {pair(m1_ab.loc['paper-output', 'did_2'], m1_ab.loc['paper-input', 'did_2'])}"
-        f" times the error of its own nominal.",
+        f"; its second iteration then had {pair(m1_ab.loc['paper-output', 'did_2'], m1_ab.loc['paper-input', 'did_2'])}"
+        f" times its nominal's error.",
         f"With m = 18 each point's model nearly cancels at low frequency, so one revolution of "
         f"the paper's controller removes {100 * me.dc_learning_gain:.2g}% of the error there; on "
         f"the rig's exact linearisation its fixed point leaves {me['share, scheduled']:.0f} "
