@@ -399,11 +399,17 @@ def ladder_parts(summary):
         elif good[0]:
             where = f"The improvement is lost at {RUNG_WORDS[LADDER[good.index(False)]]}."
         else:
-            unstable = [f"{RUNG_WORDS[r].removeprefix('the exact model ')} "
-                        f"{sch}-scheduled is " + stability_said(
-                            g.loc[(r, sch), "radius_1_median"], "its model")
-                        for r in ("exact-averaged", "exact-no-q") for sch in schedulings
-                        if g.loc[(r, sch), "radius_1_median"] > 1 + UNSTABLE_MARGIN]
+            unstable = []
+            for r in ("exact-averaged", "exact-no-q"):
+                radii = {sch: g.loc[(r, sch), "radius_1_median"] for sch in schedulings}
+                over = [sch for sch in schedulings if radii[sch] > 1 + UNSTABLE_MARGIN]
+                word = RUNG_WORDS[r].removeprefix('the exact model ')
+                if len(over) == len(schedulings) and len(set(radii.values())) == 1:
+                    # one loop under both readings (the averaged model has no scheduling)
+                    unstable.append(f"{word} is " + stability_said(radii[over[0]], "its model"))
+                    continue
+                unstable += [f"{word} {sch}-scheduled is "
+                             + stability_said(radii[sch], "its model") for sch in over]
             where = (f"Not even the exact model improves it, so identification is not what "
                      f"fails. On the same exact model, eq. (15) averaged over the period "
                      f"{verdict(g, 'exact-averaged')} ({pair(g, 'exact-averaged')}), and "
