@@ -356,3 +356,12 @@ def test_a_check_on_validation_models_unstable_on_their_own_is_not_applicable():
     with pytest.raises(ValueError, match="^rows: the premise needs"):
         ledger.premise_share("stable-on-validation-model", unstable.drop(
             columns="validation_plant_radius"))
+
+
+def test_rigs_where_names_the_rigs_and_the_rows_in_part():
+    t = pd.DataFrame({"claim": "iteration-1-improves", "design": "learning", "change": "",
+                      "rig": ["as-built", "sized", "saturating"],
+                      "direction": ["holds", "holds in part", "does not hold"]})
+    said = ledger.rigs_where(t, "iteration-1-improves", "learning",
+                             ["as-built", "sized", "saturating"])
+    assert said.endswith("(as-built, sized in part)") and "2" in said

@@ -795,9 +795,9 @@ def rigs_where(table, claim, design, rigs, ok=("holds", "holds in part")):
     rows = t[(t.claim == claim) & (t.design == design)].set_index("rig").direction
     rigs = list(rigs)
     good = [r for r in rigs if rows.get(r) in ok]
-    named = [r if rows[r] == "holds" else f"{r} in part" for r in good]
+    said = [r if rows[r] == "holds" else f"{r} in part" for r in good]
     listed = len(good) not in (0, len(rigs)) or any(rows[r] != "holds" for r in good)
-    return count_words(len(good), len(rigs), "rigs") + (f" ({', '.join(named)})" if listed else "")
+    return count_words(len(good), len(rigs), "rigs") + (f" ({', '.join(said)})" if listed else "")
 
 
 #: The unit of a claim's quantity where a bare number would not say what it counts.
