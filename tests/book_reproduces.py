@@ -82,16 +82,17 @@ def test_a_changed_setting_fails_the_comparison(executed, shown, change):
     changed differs from the committed chapter in its claims (or, for a change that breaks the
     design, no longer executes: with order 3 the learning drives the rig out of its range, and
     the chapter's first figure of the learning has no result to show; with another seed chapter
-    6 stops at its check that its seed 0 is the seed study's)."""
+    6 stops at its check that its seed is the seed study's run of that seed)."""
     path = CHANGES[change][0]
     fresh, seconds, error = executed[(f"changed: {change}", path.stem)]
     if change.startswith("model order") and error is not None:
         assert "learning_result" in error, error[-2000:]      # its first figure, nothing earlier
         print(f"{change}: {path.stem} no longer executes ({error.strip().splitlines()[-1][:120]})")
         return
-    if change.startswith("seed") and error is not None:
-        # the chapter checks that its seed 0 is the seed study's seed 0, and stops
-        assert "ClaimNoLongerHolds" in error and "seed 0 of this chapter" in error, error[-2000:]
+    if change.startswith("the shown seed") and error is not None:
+        # the chapter checks that its seed's run is the seed study's run of it, and stops
+        assert "ClaimNoLongerHolds" in error and "the seed of this chapter" in error, \
+            error[-2000:]
         print(f"{change}: {path.stem} stops at its check against the seed study")
         return
     assert error is None, f"{path.stem} with {change} failed to execute:\n{error[-2000:]}"

@@ -31,8 +31,9 @@ def sources(path):
         base = name[:-len(tables.SOURCE)]
         study, query, column, statistic, scale = (p.strip() for p in
                                                   ast.literal_eval(text).split(" | "))
-        out.append((base, ast.literal_eval(glue[base]), (study, query, column, statistic,
-                                                          float(scale))))
+        text = glue[base].strip()              # "inf" (no result) is a name to literal_eval
+        value = float(text) if text in ("inf", "-inf", "nan") else ast.literal_eval(text)
+        out.append((base, value, (study, query, column, statistic, float(scale))))
     return out
 
 
@@ -57,7 +58,7 @@ def test_every_sourced_number_is_what_its_source_gives_and_says_what_it_selects(
     problems = []
     for name, value, (study, query, column, statistic, scale) in sources(path):
         fresh = tables.sourced(study, query, column, statistic, scale)
-        if not abs(fresh - value) <= 1e-5 * max(abs(fresh), 1e-12):
+        if not (fresh == value or abs(fresh - value) <= 1e-5 * max(abs(fresh), 1e-12)):
             problems.append(f"{name}: glued {value}, its source gives {fresh}")
         said = mismatches(name, query, column)
         if said:
