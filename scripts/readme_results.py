@@ -81,8 +81,8 @@ def rounding_said(claims, study):
     return (f"**A last bit of rounding.** Every study is run again with every elementary "
             f"function's result moved by one unit in the last place "
             f"(`EHLIB_ROUNDING=perturbed`): each seed is then another draw of the rig's noise. "
-            f"It changed {a.moved} of the seed study's {a.made} acceptance decisions "
-            f"({a.near} of them within the noise of their threshold) and the RMS error in "
+            f"It changed {int(a.moved)} of the seed study's {int(a.made)} acceptance decisions "
+            f"({int(a.near)} of them within the noise of their threshold) and the RMS error in "
             f"force by a median of {100 * a.rms_moved_median:.2g}%; {moved} of the {ran} ledger "
             f"rows run under it change a verdict, and the book says each of those as not "
             f"decided.")
@@ -99,8 +99,9 @@ def section():
 What each design did and what was kept, rig by rig: the first iteration's result over the nominal
 it started from, measured afresh, then the error in force after two iterations over the
 baseline's (RMS, medians over {seeds} seeds; below 1 is better), marked *holds* where the
-ledger finds what was kept an improvement and *in part* where it does on fewer than 90% of the
-seeds. The acceptance test that decides what is kept is ours, not the paper's. m is the degree
+ledger finds what was kept an improvement, *in part* where it does on fewer than 90% of the
+seeds, and *moves under rounding* where another last bit of rounding changes that verdict (not
+decided). The acceptance test that decides what is kept is ours, not the paper's. m is the degree
 of B in eq. (8), which the paper leaves open; the book's design as written uses m = 18 (chapter
 "When the paper's design works").
 

@@ -54,8 +54,9 @@ def test_the_answer_says_what_the_ledger_says():
     the ledger's median: a regenerated ledger whose verdict changes fails here until the
     README is written again."""
     claims = ledger.load()
-    holds = any(ledger.lookup(claims, "two-iterations-improve", d).direction == "holds"
-                for d in ("paper-output", "paper-input"))
+    rows = [ledger.lookup(claims, "two-iterations-improve", d)
+            for d in ("paper-output", "paper-input")]
+    holds = any(r.direction == "holds" and r.rounding != "moves" for r in rows)
     first = _answer().split(". ")[0]
     assert ("does not reproduce" not in first) == holds, first
     for label, design, change in answer.ANSWER_ROWS:

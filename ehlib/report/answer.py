@@ -39,13 +39,28 @@ def did_and_kept(claims, designs=("paper-output", "paper-input"), rigs=None, cha
             row = {"design": design, "rig": rig}
             for key, claim in ids.items():
                 row[key] = float(mine.loc[claim, "median"]) if claim in mine.index else np.nan
-            row["did_1_said"] = mine.direction.get(ids["did_1"], "")
-            row["kept_said"] = mine.direction.get(ids["kept"], "")
+            row["did_1_said"] = _decided(mine, ids["did_1"])
+            row["kept_said"] = _decided(mine, ids["kept"])
             rows.append(row)
     out = pd.DataFrame(rows)
     out["paper_did_1"] = ledger.CLAIMS[ids["did_1"]].paper
     out["paper_kept"] = ledger.CLAIMS[ids["kept"]].paper
     return out
+
+
+#: What :func:`did_and_kept` says of a verdict that a last bit of rounding moves
+#: (``rounding`` "moves" in the ledger): not a finding, so never "holds".
+MOVES = "moves under rounding"
+
+
+def _decided(rows, claim):
+    """The direction of ``claim`` in a design's ledger ``rows`` (indexed by claim), or
+    :data:`MOVES` where the rounding perturbation moves its verdicts."""
+    if claim not in rows.index:
+        return ""
+    if "rounding" in rows and rows.rounding.get(claim) == "moves":
+        return MOVES
+    return rows.direction.get(claim, "")
 
 
 def works_on(table, design, value="kept", said="kept_said", ok=("holds",)):
@@ -65,7 +80,7 @@ ANSWER_ROWS = (("the paper's design, output-scheduled", "paper-output", ""),
 
 
 #: How the answer's table marks the ledger's direction for what was kept.
-KEPT_MARKS = {"holds": "holds", "holds in part": "in part"}
+KEPT_MARKS = {"holds": "holds", "holds in part": "in part", MOVES: "moves under rounding"}
 
 
 def answer_table(claims, rows=ANSWER_ROWS):
