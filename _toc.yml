@@ -1,6 +1,10 @@
 format: jb-book
 root: book/intro
 parts:
+  - caption: Before you read
+    chapters:
+      - file: book/reading
+      - file: book/notation
   # Not numbered: Sphinx would number the chapters from 1 (02-system-description as "1."), and
   # neither Jupyter Book 1 nor Sphinx can start the numbering at 2; each notebook's title names
   # its section of the paper instead ("... (Section 2)"), as its file prefix does.
@@ -11,7 +15,9 @@ parts:
       - file: notebooks/04-periodic-identification
       - file: notebooks/05-periodic-repetitive-control
       - file: notebooks/06-first-iteration
+      - file: notebooks/06-modified-method
       - file: notebooks/07-second-iteration
+      - file: notebooks/07-what-decides
       - file: notebooks/08-conclusions-and-beyond
   - caption: Beyond the paper
     chapters:
@@ -21,7 +27,6 @@ parts:
   - caption: Reference
     chapters:
       - file: book/claims
-      - file: book/notation
       - file: book/reproduction-notes
       - file: book/references
       - file: book/api/index
