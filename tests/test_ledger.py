@@ -365,3 +365,11 @@ def test_rigs_where_names_the_rigs_and_the_rows_in_part():
     said = ledger.rigs_where(t, "iteration-1-improves", "learning",
                              ["as-built", "sized", "saturating"])
     assert said.endswith("(as-built, sized in part)") and "2" in said
+
+
+def test_rigs_where_does_not_count_a_verdict_that_rounding_moves():
+    t = pd.DataFrame({"claim": "iteration-1-improves", "design": "learning", "change": "",
+                      "rig": ["as-built", "sized"], "direction": ["holds", "holds in part"],
+                      "rounding": ["same", "moves"]})
+    said = ledger.rigs_where(t, "iteration-1-improves", "learning", ["as-built", "sized"])
+    assert said == "1 of the 2 rigs (as-built; sized not decided: another rounding moves its verdict)", said

@@ -790,14 +790,23 @@ def verdicts(table, design, rig="as-built", pct=True, count=True, **ids):
 
 def rigs_where(table, claim, design, rigs, ok=("holds", "holds in part")):
     """On which of ``rigs`` the claim's direction for ``design`` is one of ``ok``, in words: "all
-    4 rigs", or a count with the rigs named (each that holds only in part said so)."""
+    4 rigs", or a count with the rigs named (each that holds only in part said so). A row whose
+    verdict another rounding moves (``rounding`` "moves") is not counted, and is named as not
+    decided."""
     t = named(table)
-    rows = t[(t.claim == claim) & (t.design == design)].set_index("rig").direction
+    mine = t[(t.claim == claim) & (t.design == design)].set_index("rig")
+    rows = mine.direction
+    moves = (mine.rounding == "moves") if "rounding" in mine else pd.Series(False, mine.index)
     rigs = list(rigs)
-    good = [r for r in rigs if rows.get(r) in ok]
+    good = [r for r in rigs if rows.get(r) in ok and not moves.get(r, False)]
+    moved = [r for r in rigs if rows.get(r) in ok and moves.get(r, False)]
     said = [r if rows[r] == "holds" else f"{r} in part" for r in good]
     listed = len(good) not in (0, len(rigs)) or any(rows[r] != "holds" for r in good)
-    return count_words(len(good), len(rigs), "rigs") + (f" ({', '.join(said)})" if listed else "")
+    inside = ", ".join(said) if listed or moved else ""
+    if moved:
+        inside += ("; " if inside else "") + (f"{', '.join(moved)} not decided: another "
+                                               f"rounding moves its verdict")
+    return count_words(len(good), len(rigs), "rigs") + (f" ({inside})" if inside else "")
 
 
 #: The unit of a claim's quantity where a bare number would not say what it counts.
