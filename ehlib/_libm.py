@@ -145,7 +145,8 @@ def _moved2(r, y, x):
 
 @jit
 def _reduce_pio2(x):
-    """``(n, hi, lo)``: x = n pi/2 + (hi + lo), |hi + lo| <= about pi/4, for |x| < TRIG_LIMIT."""
+    """``(n, hi, lo)``: x = n pi/2 + (hi + lo), ``|hi + lo| <= pi/4`` about, for
+    ``|x| < TRIG_LIMIT``."""
     fn = math.floor(x * _INVPIO2 + 0.5)
     hi = x - fn * _PIO2_1                     # exact (Sterbenz): fn * _PIO2_1 is exact
     lo = 0.0
@@ -188,7 +189,7 @@ def _kernel_cos(x, y):
 
 @jit
 def _sincos1(x):
-    """(sin x, cos x) of a finite |x| < TRIG_LIMIT, unperturbed."""
+    """(sin x, cos x) of a finite x, ``|x| < TRIG_LIMIT``, unperturbed."""
     if abs(x) < 0.7853981633974483:
         return _kernel_sin(x, 0.0), _kernel_cos(x, 0.0)
     n, y0, y1 = _reduce_pio2(x)
@@ -579,7 +580,7 @@ def _scale(value, factor):
 
 def power(x, p):
     """``x ** p`` for x > 0 (elementwise): ``exp(p log x)``, the same bits on every machine
-    (relative error about |p log x| ulps). x <= 0 is refused (ValueError naming it); for whole
+    (relative error about ``|p log x|`` ulps). x <= 0 is refused (ValueError naming it); for whole
     powers use :func:`ipow`, for ``p = 1/2`` ``np.sqrt``."""
     a = np.asarray(x, dtype=float)
     if np.any(~(a > 0)):
@@ -606,7 +607,7 @@ def ipow(x, k):
 
 
 def cabs(z):
-    """|z| of complex values, elementwise: ``sqrt(re^2 + im^2)`` (scaled where that would
+    """``|z|`` of complex values, elementwise: ``sqrt(re^2 + im^2)`` (scaled where that would
     overflow or underflow), the same bits on every machine (numpy's ``abs`` of a complex number
     is the C library's ``hypot``)."""
     z = np.asarray(z)
