@@ -114,6 +114,9 @@ for k, stage in ((1, I1), (2, I2)):
                         "one draw's rise of the perturbed RMS from 25% to 100%, within the seeds' range of the 100% figure (µm)"))
     rows.append(abs_row(S, f"fig9_rise_simulated_{k}", qq, "prms_s100_um",
                         "one draw's rise on its own model; the seed study keeps the rig's 100% figure, the nearest (a proxy, µm)"))
+rows.append(rel_row("05-periodic-repetitive-control", "spectral radius", q("paper-output", I1),
+                    "spectral_radius", "one draw's lifted radius of the first iteration's "
+                    "design on its own model (the table's column)"))
 rows.append(abs_row(M, "criterion (µm)", q("modified-structure", I1), "criterion_um",
                     "one draw's structure criterion (the table's column)"))
 out = io.StringIO()

@@ -356,7 +356,8 @@ def test_no_raw_latex_in_rendered_text(rendered):
 # So the rendered text is searched for raw roles and warnings, and each glue reference in a
 # page's source is checked against the glue data (outputs with metadata.scrapbook) it names.
 GLUE_ROLE = re.compile(r"\{glue(?::(\w+))?\}`([^`]+)`")
-GLUE_DIRECTIVE = re.compile(r"^\s*(?:`{3,}|:{3,})\{glue(?::(\w+))?\}\s+(\S+)", re.MULTILINE)
+GLUE_DIRECTIVE = re.compile(r"^\s*(?:`{3,}|:{3,})\{glue(?::(\w+))?\}\s+(\S+)[ \t]*"
+                            r"(?:\n[ \t]*:doc:[ \t]*(\S+))?", re.MULTILINE)
 GLUE_LEFTOVER = re.compile(r"\{glue(?::\w+)?\}|found in glue data|[Gg]lue reference .{0,60}"
                            r"not found|System Message")
 
@@ -393,7 +394,8 @@ def _glue_references(source):
     """(shown as, notebook holding the key, key) for each glue role/directive of a source."""
     text = _markdown_of(source)
     refs = [(m.group(0), m.group(1) or "any", m.group(2)) for m in GLUE_ROLE.finditer(text)]
-    refs += [(m.group(0).strip(), m.group(1) or "any", m.group(2))
+    refs += [(m.group(0).strip(), m.group(1) or "any",   # the directive's :doc: option too
+              f"{m.group(3)}::{m.group(2)}" if m.group(3) else m.group(2))
              for m in GLUE_DIRECTIVE.finditer(text)]
     for shown, kind, key in refs:
         target = source
