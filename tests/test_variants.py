@@ -229,7 +229,12 @@ def test_a_cell_of_the_mechanism_study_reproduces_its_file():
     fresh = jobs.mechanism_job(("sized", seed)).reset_index(drop=True)
     assert len(cell) == len(fresh) > 0
     # the no-Q loop's fixed point leaves nothing: its share, about 1e-12, is rounding (the
-    # study's workers run one BLAS thread, this process more), zero to within 1e-9
-    for column in ("dc_learning_gain", "b_ratio", "radius", "fixed_point_share"):
-        np.testing.assert_allclose(fresh[column], cell[column], rtol=1e-5, atol=1e-9,
+    # study's workers run one BLAS thread, this process more), zero to within 1e-9; a lifted
+    # radius (the largest eigenvalue of a non-normal one-period operator) moves by up to 1e-4
+    # between BLAS kernel sets (Prescott's: 0.98809 against 0.98816, m = 4, input-scheduled),
+    # and the fixed point, solved where that radius is near 1, by up to 0.3% (Prescott's:
+    # 11.640 against 11.666)
+    for column, rtol in (("dc_learning_gain", 1e-5), ("b_ratio", 1e-5), ("radius", 1e-3),
+                         ("fixed_point_share", 5e-3)):
+        np.testing.assert_allclose(fresh[column], cell[column], rtol=rtol, atol=1e-9,
                                    err_msg=column)
