@@ -306,7 +306,9 @@ def test_status_reports_the_trip_and_the_speed_out_of_range(machine, tmp_path):
     c.set_speed(2 * FAST_SPEED)
     fam = json.loads(machine["family"].read_text())
     end = controller_files.controller_from_dict(fam["members"][-1])
-    assert c.step_at(0, 0.0) == end.nominal_input[0]
+    assert fam["outside"] == "nearest"                          # table mode: the end member runs
+    assert c.step_at(0, 0.0) == end.nominal_input[0] + (end.feedforward[0] + 0.0)
+    assert c.status() == runtime.SPEED_OUT_OF_RANGE
     c.set_speed(MIDDLE)
     assert c.status() == 0
     c.step_at(1, float("inf"))

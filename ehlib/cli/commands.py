@@ -37,13 +37,19 @@ from ..core.instrumental import fit_periodic_iv
 from ..core.structure_by_prediction import METHODS, choose_by_prediction
 from ..deploy import export as exporting
 from ..files import logs, model_files
-from ..files.controller_files import (WATCHDOG_K, StoredController, load_controller_file,
-                                     save_controller, sensor_faults_default)
+from ..files.controller_files import (MODES, RAMP_PERIODS, WATCHDOG_K, WATCHDOG_K_PLUG_IN,
+                                     StoredController,
+                                     load_controller_file, save_controller,
+                                     sensor_faults_default)
 from ..files.family_files import ControllerFamily, save_family
 from ..files.csv_tables import LogError
 from ..files.model_files import load_model, save_model
 from ..files.nominal_files import read_nominal, write_nominal
 
+#: The repetitive update gain ``design`` takes by default in plug-in mode (1, eq. 15, in table
+#: mode): on the follower of the tests (``tests/follower.py``) gain 1 is stable for a plant at
+#: most 1.20 times as slow, 0.5 for one up to 1.38 times (the 7 rev/s member).
+PLUG_IN_GAIN = 0.5
 #: Trials of the learning law simulated on the model for the first input of ``design --law
 #: learning``.
 FIRST_TRIALS = 20
@@ -225,7 +231,8 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
     model = dataclasses.replace(model, dt=None if dt is None else float(dt),
                                 units=None if units is None else tuple(units))
     fitted_on = {"log": pathlib.Path(csv).name, "samples": int(u.size), "period": period,
-                 "nominal": source, "command": "python -m ehlib fit", "method": method}
+                 "nominal": source, "command": "python -m ehlib fit", "method": method,
+                 "input": "correction" if logs.is_plug_in_log(csv) else "input"}
     try:                                   # the watchdog's noise (design): white on the output
         fitted_on["sensor_noise_rms"] = validation.sensor_noise_rms(model, du, dy, period=period)
     except ValueError:                     # a log too short to score: no estimate kept
@@ -376,7 +383,7 @@ def _stored_controller(stored):
     return controller.with_weights(stored.W)
 
 
-def family(members, out, schedule="interpolate", margin=MARGIN, points=5):
+def family(members, out, schedule=None, margin=MARGIN, points=5):
     """Join controllers designed at several speeds into one family (``python -m ehlib family``)
     and check the scheduled loop between the speeds; written only when it is stable at every
     speed checked.
@@ -388,7 +395,9 @@ def family(members, out, schedule="interpolate", margin=MARGIN, points=5):
     out : str or pathlib.Path
         The family file to write.
     schedule : {"interpolate", "nearest"}, optional
-        Between members (:mod:`ehlib.files.family_files`).
+        Between members (:mod:`ehlib.files.family_files`); default ``"interpolate"`` for
+        members of one structure, ``"nearest"`` for members of unequal preview L or weights
+        (of unequal order or delay: each runs its own tables).
     margin : float, optional
         The verdicts' margin.
     points : int, optional
@@ -409,6 +418,9 @@ def family(members, out, schedule="interpolate", margin=MARGIN, points=5):
         raise ValueError("members: a family needs two or more speeds (--member SPEED=CTRL)")
     speeds = [v for v, _ in members]
     stored = [load_controller_file(p) for _, p in members]
+    if schedule is None:
+        equal = all(m.L == stored[0].L and m.width == stored[0].width for m in stored)
+        schedule = "interpolate" if equal else "nearest"
     joined = ControllerFamily(speeds, stored, schedule=schedule)
     rows = []
     if stored[0].law == "repetitive":
@@ -530,8 +542,9 @@ def _consistent(model, other, model_path, plant_path):
 
 
 def design(model_path, reference, out, nominal="model", q_order=4, plant=None, margin=MARGIN,
-           law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output", gain=1.0,
-           bounds=None, require=None, watchdog=WATCHDOG_K, robustness=True, noise=None):
+           law="repetitive", band=None, mu=1e-2, step=0.5, scheduling="output", gain="default",
+           bounds=None, require=None, watchdog="default", robustness=True, noise=None,
+           mode=None, ramp="default"):
     """Design a controller on a model file for a reference and write it, if it passes.
 
     The repetitive law: the controller of eq. (15) on the model (its update ``gain``) and its
@@ -572,14 +585,17 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     scheduling : {"output", "input"}, optional
         Eq. (15)'s scheduling (:class:`ehlib.core.repetitive.RepetitiveController`).
     gain : float, optional
-        The repetitive update gain in (0, 2) (default 1: eq. 15).
+        The repetitive update gain in (0, 2) (default 1, eq. 15, in table mode; 0.5 in plug-in
+        mode, :data:`PLUG_IN_GAIN`: a modification of ours, for a correction on top of a
+        controller that already works, which must survive plant change more than learn fast).
     bounds : tuple of float, optional
         ``(lower, upper)``: the command's limits; the feedforward is learnt within them and
         the runtime clamps to them.
     require : str or dict, optional
         ``"gain=LO:HI,timescale=LO:HI"``: the plant change the design must be stable over.
     watchdog : float, optional
-        The watchdog's factor k (default 1.5); 0 or None: no watchdog.
+        The watchdog's factor k (default 1.5, in plug-in mode 1.2:
+        :data:`ehlib.files.controller_files.WATCHDOG_K_PLUG_IN`); 0 or None: no watchdog.
     noise : float, optional
         The RMS of the sensor's noise over one period, in the output's units, that the watchdog
         adds to the nominal input's error (default: the estimate ``fit`` kept in the model file,
@@ -588,6 +604,17 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         with a warning).
     robustness : bool, optional
         Compute the range of plant change (default True; required by ``require``).
+    mode : {"table", "plug-in"}, optional
+        What the command is (:data:`ehlib.files.controller_files.MODES`): the machine's whole
+        input (``table``), or a correction added to the command of the machine's own controller
+        (``plug-in``: the nominal input is the zero correction, the nominal output the model's,
+        the output under the machine's controller alone; the fallback a zero correction).
+        Default: ``plug-in`` for a model fitted on a plug-in log (its input the correction,
+        :func:`ehlib.files.logs.is_plug_in_log`), else ``table``.
+    ramp : int, optional
+        The periods over which the feedforward is ramped in after init (default in plug-in
+        mode :data:`ehlib.files.controller_files.RAMP_PERIODS`, in table mode 0: at once, the
+        paper's controller as it is).
 
     Returns
     -------
@@ -608,17 +635,30 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     required = _require(require)
     if required and not robustness:
         raise ValueError("require: needs the range of plant change (robustness=True)")
-    if watchdog not in (None, 0):
+    if watchdog not in (None, 0, "default"):
         watchdog = number("watchdog", watchdog, low=1, low_open=True)
     if bounds is not None:
         low, high = (float(b) for b in bounds)
         if not low < high:
             raise ValueError(f"bounds: expected LO < HI, got {bounds!r}")
         bounds = (low, high)
+    if not (isinstance(ramp, str) and ramp == "default"):
+        ramp = integer("ramp", ramp, low=0)
     model = load_model(model_path)
     if not isinstance(model, PeriodicARXModel):
         raise ValueError(f"{model_path}: a time-invariant model: fit the periodic model (the "
                          f"controller is designed point by point)")
+    kept_input = model_files.fitted_on(model_path).get("input", "input")
+    if mode is None:
+        mode = "plug-in" if kept_input == "correction" else "table"
+    if mode not in MODES:
+        raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
+    if watchdog == "default":
+        watchdog = WATCHDOG_K_PLUG_IN if mode == "plug-in" else WATCHDOG_K
+    if isinstance(ramp, str):
+        ramp = RAMP_PERIODS if mode == "plug-in" else 0
+    if isinstance(gain, str) and gain == "default":
+        gain = PLUG_IN_GAIN if mode == "plug-in" and law == "repetitive" else 1.0
     if model.delay < 1:
         raise ValueError(f"{model_path}: delay 0: the controller measures the output of a sample "
                          f"before it applies that sample's command, so the command cannot move "
@@ -630,6 +670,9 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     r = quantised(logs.read_reference(reference, N))
     n, source = _nominal(nominal, N, model_path=model_path)
     u_nom, y_nom = quantised(n.input), quantised(n.output)
+    if mode == "plug-in":                  # the nominal: the machine's own controller alone
+        u_nom = np.zeros(N)
+        source += "; plug-in: the zero correction and its output"
     _plausible_reference(r, y_nom, reference, "the nominal output", refuse=True)
     if bounds is not None and (u_nom.min() < bounds[0] or u_nom.max() > bounds[1]):
         raise ValueError(f"bounds: the nominal input spans {u_nom.min():.4g} .. "
@@ -660,11 +703,13 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
                   units=model.units, margin=float(margin), bounds=bounds,
                   nominal_rms=nominal_rms if watchdog not in (None, 0) and nominal_rms > 0
                   else None, watchdog_k=WATCHDOG_K if watchdog in (None, 0) else watchdog,
-                  noise_rms=noise, sensor_faults=sensor_faults_default(N),
+                  noise_rms=noise, sensor_faults=sensor_faults_default(N), mode=mode,
+                  ramp_periods=ramp,
                   model={"A": model.A.tolist(), "B": model.B.tolist(), "delay": model.delay},
                   source={"model": names[0], "plant": names[1],
                           "reference": pathlib.Path(reference).name, "nominal": source})
-    details = {"nominal_rms": nominal_rms, "noise_rms": noise, "noise_source": noise_source}
+    details = {"nominal_rms": nominal_rms, "noise_rms": noise, "noise_source": noise_source,
+               "mode": mode, "input": kept_input}
     deviation_bounds = None if bounds is None else (bounds[0] - u_nom, bounds[1] - u_nom)
     if law == "repetitive":
         controller = repetitive.RepetitiveController(model, q_order=q_order,
@@ -718,6 +763,11 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         refused = "; ".join(f"{x.verdict} on {x.on} ({x.name}: "
                             f"{stability.radius_text(x.value)}, margin {x.margin:g})"
                             for x in unstable)
+        if law == "repetitive" and model.nb > 1:
+            refused += (f"; what moves it: the model's B has degree {model.nb}, and a radius "
+                        f"near 1 is a mode that learns slowly: a model fitted with --nb 1 "
+                        f"learns faster (on the book's rigs the degree of B decides the "
+                        f"design, chapter 7); a lower --gain slows every mode")
     found = robust.robust_range(radius_on, model, margin) if robustness else None
     if found is not None:
         details["robustness"] = found

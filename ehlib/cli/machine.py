@@ -107,19 +107,29 @@ def _arguments(name, p):
                        help="the learning's band: harmonics 0..H (--law learning)")
         p.add_argument("--mu", type=float, default=1e-2, help="the learning's penalty (0.01)")
         p.add_argument("--step", type=float, default=0.5, help="the learning's step (0.5)")
-        p.add_argument("--gain", type=float, default=1.0,
-                       help="the repetitive update gain in (0, 2) (default 1, eq. 15): lower "
-                            "feeds back less noise and widens the range of plant change")
+        p.add_argument("--gain", type=float, default=None,
+                       help="the repetitive update gain in (0, 2) (default 1, eq. 15; 0.5 in "
+                            "plug-in mode): lower feeds back less noise and widens the range "
+                            "of plant change")
         p.add_argument("--bounds", type=bounds, default=None,
                        help="LO,HI: the command's limits (the feedforward learnt within them, "
                             "the runtime clamps to them)")
         p.add_argument("--require", default=None,
                        help="gain=LO:HI,timescale=LO:HI: refuse a design whose range of plant "
                             "change is smaller")
-        p.add_argument("--watchdog", type=float, default=1.5,
-                       help="the runtime falls back to the nominal input when two periods in a "
-                            "row measure an RMS error above K sqrt(e^2 + s^2), e the nominal "
-                            "input's RMS error and s the sensor's noise (default 1.5; 0: none)")
+        p.add_argument("--watchdog", type=float, default=None,
+                       help="the runtime falls back to the nominal input (plug-in: a zero "
+                            "correction) when two periods in a row measure an RMS error above "
+                            "K sqrt(e^2 + s^2), e the nominal input's RMS error and s the "
+                            "sensor's noise (default 1.5; plug-in 1.2: worse than the machine's "
+                            "own controller; 0: none)")
+        p.add_argument("--mode", choices=("plug-in", "table"), default=None,
+                       help="plug-in: a correction added to the machine's own controller's "
+                            "command (the default for a model fitted on a plug-in log, whose "
+                            "input is its correction column); table: the machine's whole input")
+        p.add_argument("--ramp", type=int, default=None,
+                       help="periods over which the feedforward ramps in after init (plug-in "
+                            "2, table 0)")
         p.add_argument("--noise", type=float, default=None,
                        help="s, the sensor's RMS noise in the output's units (default: fit's "
                             "estimate from the model's one-step error, kept in the model file; "
@@ -149,9 +159,10 @@ def _arguments(name, p):
         p.add_argument("--member", action="append", required=True, type=member,
                        help="SPEED=CTRL.json: a controller designed at SPEED revolutions a "
                             "second (two or more)")
-        p.add_argument("--schedule", choices=("interpolate", "nearest"), default="interpolate",
-                       help="between members: interpolate their tables (default) or take the "
-                            "nearer member's")
+        p.add_argument("--schedule", choices=("interpolate", "nearest"), default=None,
+                       help="between members: interpolate their tables (the default for "
+                            "members of one structure) or take the nearer member's (the default, "
+                            "and the only one, for members of unequal order or delay)")
         p.add_argument("--margin", type=float, default=MARGIN, help="the verdicts' margin")
         p.add_argument("--out", required=True, help="the family file to write (JSON)")
     elif name == "export":
@@ -254,9 +265,23 @@ def _design(args):
     done = commands.design(args.model, args.reference, args.out, nominal=args.nominal,
                            q_order=args.q_order, plant=args.plant, margin=args.margin,
                            law=args.law, band=args.band, mu=args.mu, step=args.step,
-                           gain=args.gain, bounds=args.bounds, require=args.require,
-                           watchdog=args.watchdog, noise=args.noise)
+                           gain="default" if args.gain is None else args.gain,
+                           bounds=args.bounds, require=args.require,
+                           watchdog="default" if args.watchdog is None else args.watchdog,
+                           noise=args.noise, mode=args.mode,
+                           ramp="default" if args.ramp is None else args.ramp)
     print(f"design: {args.law} law on {args.model} (nominal: {done.nominal_source})")
+    mode = done.details["mode"]
+    print("  mode: " + ("plug-in: the command is a correction added to the machine's own "
+                        "controller's command; the fallback is a zero correction (its "
+                        "controller alone)" if mode == "plug-in" else
+                        "table: the command is the machine's whole input; the fallback is the "
+                        "nominal input, open loop")
+          + (f"; the model's input is the log's {done.details['input']}"))
+    if mode == "table" and done.details["input"] == "correction":
+        print("  warning: the model was fitted on a plug-in log (its input the correction): "
+              "as a table its command replaces the machine's own controller, which the model "
+              "includes; --mode plug-in adds it to that controller's command instead")
     for radius in done.radii:
         print("  " + radius.text())
     if "robustness" in done.details:
@@ -265,12 +290,14 @@ def _design(args):
         settled = "settled" if done.details["feedforward_converged"] else "did not settle"
         print(f"  feedforward: {settled} in {done.details['feedforward_cycles']} periods on the "
               f"model")
-        print(f"  update gain {args.gain:g}: the loop feeds back "
+        print(f"  update gain {done.details['gain']:g}: the loop feeds back "
               f"{done.details['noise_fed_back']:.2f} times the sensor's noise into the output "
               f"(on the model)")
     c, unit = done.ctrl, _unit(done.ctrl, 1)
+    fallback = ("a zero correction (the machine's own controller)" if mode == "plug-in"
+                else "the nominal input")
     print("  watchdog: " + ("none" if c.threshold is None else
-                             f"falls back to the nominal input when two periods in a row measure "
+                             f"falls back to {fallback} when two periods in a row measure "
                              f"an RMS error above {c.watchdog_k:g} x sqrt(e^2 + s^2) = "
                              f"{c.threshold:.4g}{unit}, with e = {c.nominal_rms:.4g}{unit} the "
                              f"nominal input's error and s = {c.noise_rms:.4g}{unit} the sensor's "
@@ -336,8 +363,11 @@ def _check_family(args):
         ok &= len(stable) == len(rows)
     else:
         print(f"scheduled loop: {fam.checks.get('checked', 'not checked')}")
-    print(f"outside {fam.speeds[0]:g} .. {fam.speeds[-1]:g} rev/s the runtime falls back to the "
-          f"nominal input (status EHLIB_STATUS_SPEED_OUT_OF_RANGE)")
+    rest = ("keeps the nearer end member running" if fam.outside == "nearest" else
+            "falls back to a zero correction (the machine's own controller)"
+            if fam.members[0].mode == "plug-in" else "falls back to the nominal input")
+    print(f"outside {fam.speeds[0]:g} .. {fam.speeds[-1]:g} rev/s the runtime {rest} (status "
+          f"EHLIB_STATUS_SPEED_OUT_OF_RANGE)")
     return 0 if ok else 1
 
 
@@ -346,9 +376,14 @@ def _family(args):
     fam = done.family
     print(f"family of {len(fam.speeds)} controllers at {', '.join(f'{v:g}' for v in fam.speeds)}"
           f" revolutions a second ({fam.schedule})")
+    if fam.schedule == "nearest" and args.schedule is None:
+        print("  (members of unequal structure (preview L or weights): each runs its own "
+              "tables, the nearer member's at each speed; tables are interpolated only "
+              "between members of one structure)")
     for r in done.rows:
+        on = "; ".join(f"{radius:.4f} on {name}" for name, radius in r.get("on", {}).items())
         print(f"  at {r['speed']:.4g} rev/s: lifted radius of the scheduled loop "
-              f"{r['radius']:.4f}: {'stable' if r['stable'] else 'not stable'}")
+              f"{r['radius']:.4f}: {'stable' if r['stable'] else 'not stable'} ({on})")
     if not done.rows:
         print(f"  {fam.checks['checked']}")
     if not done.accepted:

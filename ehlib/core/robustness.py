@@ -176,9 +176,15 @@ class RobustRange:
             lo = f"<= {r[0]:.2f}" if r[0] <= bounds[0] else f"{r[0]:.2f}"
             hi = f">= {r[1]:.2f}" if r[1] >= bounds[1] else f"{r[1]:.2f}"
             return f"{lo} .. {hi}"
+        if self.gain is None and self.timescale is None:
+            return (f"not stable (radius below {1 - self.margin:g}) even on the model itself: "
+                    f"no plant gain or time scale makes it stable")
         return (f"stable (radius below {1 - self.margin:g}) for a plant gain of "
-                f"{shown(self.gain, GAINS)} times the model's and a plant "
-                f"{shown(self.timescale, TIMESCALES)} times as slow")
+                + ("no scale of the model's" if self.gain is None else
+                   f"{shown(self.gain, GAINS)} times the model's")
+                + " and a plant "
+                + ("no time scale of the model's" if self.timescale is None else
+                   f"{shown(self.timescale, TIMESCALES)} times as slow"))
 
 
 def _edge(stable, inside, outside, tolerance):
@@ -335,7 +341,8 @@ def scheduled_radii(controllers, speeds, schedule="interpolate", margin=MARGIN, 
     Parameters
     ----------
     controllers : sequence of RepetitiveController
-        The members (of one structure), each with its model.
+        The members, each with its model (of one structure to be interpolated; ``nearest``
+        runs each member's own weights, of any structure).
     speeds : sequence of float
         Their speeds, increasing.
     schedule : {"interpolate", "nearest"}, optional
@@ -348,8 +355,10 @@ def scheduled_radii(controllers, speeds, schedule="interpolate", margin=MARGIN, 
     Returns
     -------
     list of dict
-        One a speed checked: ``speed``, ``radius`` (the largest over the neighbours' predicted
-        plants), ``stable``.
+        One a speed checked: ``speed``, ``radius`` (the largest of ``on``), ``on`` (the radius
+        on each model it was computed on, by name: at a member's speed that member's own
+        model, as the member's own check; between two members each one's model time-scaled to
+        the speed), ``stable``.
 
     Raises
     ------
@@ -375,9 +384,11 @@ def scheduled_radii(controllers, speeds, schedule="interpolate", margin=MARGIN, 
     if len(speeds) != len(controllers) or any(b <= a for a, b in zip(speeds, speeds[1:])):
         raise ValueError("speeds: expected one increasing speed a controller")
     first = controllers[0]
-    if any(c.W.shape != first.W.shape or c.L != first.L or c.q_half != first.q_half
-           for c in controllers):
-        raise ValueError("controllers: of other structures (period, L, width, Q filter)")
+    if schedule == "interpolate" and any(
+            c.W.shape != first.W.shape or c.L != first.L or c.q_half != first.q_half
+            for c in controllers):
+        raise ValueError("controllers: of other structures (period, L, width, Q filter): "
+                         "their weights cannot be interpolated (schedule 'nearest' can)")
     margin = number("margin", margin, low=0, high=1, high_open=True)
     points = integer("points", points, low=1)
     rows = []
@@ -388,11 +399,20 @@ def scheduled_radii(controllers, speeds, schedule="interpolate", margin=MARGIN, 
             if schedule == "nearest":
                 a = 1.0 if a > 0.5 else 0.0
             lo, hi = controllers[i], controllers[i + 1]
-            scheduled = lo.with_weights((1.0 - a) * lo.W + a * hi.W)
-            worst = 0.0
-            for member, at in ((lo, speeds[i]), (hi, speeds[i + 1])):
+            if schedule == "nearest":
+                scheduled = hi if a == 1.0 else lo
+            else:
+                scheduled = lo.with_weights((1.0 - a) * lo.W + a * hi.W)
+            own = [(k, at) for k, at in ((i, speeds[i]), (i + 1, speeds[i + 1])) if v == at]
+            pairs = own or [(i, speeds[i]), (i + 1, speeds[i + 1])]
+            on = {}
+            for k, at in pairs:             # at a member's speed its own model, as its check
+                member = controllers[k]
                 plant = member.model if v == at else time_scaled(member.model, v / at)
-                worst = max(worst, lifted_stability(scheduled, plant).spectral_radius)
-            rows.append({"speed": float(v), "radius": float(worst),
+                name = (f"the {at:g} rev/s member's model" if v == at else
+                        f"the {at:g} rev/s member's model time-scaled by {v / at:.4g}")
+                on[name] = float(lifted_stability(scheduled, plant).spectral_radius)
+            worst = max(on.values())
+            rows.append({"speed": float(v), "radius": float(worst), "on": on,
                          "stable": bool(worst < 1 - margin)})
     return rows

@@ -19,6 +19,9 @@ fit in 32 bits and the scale reproduces each value to the last bit. Three format
       double ehlib_step_at(void *state, size_t point, double measured_output);
       void ehlib_set_speed(void *state, double revolutions_per_s);
       int ehlib_status(const void *state);
+      void ehlib_applied(void *state, double value);
+      int ehlib_rearm(void *state);
+      unsigned long ehlib_irregular_points(void *state);
 
   ``ehlib_step_at`` is called at each encoder point (0 .. N-1) with the output measured there,
   and returns the command to apply (nominal + feedforward + repetitive correction, clamped to
@@ -27,8 +30,13 @@ fit in 32 bits and the scale reproduces each value to the last bit. Three format
   ``ehlib_init`` instead. ``ehlib_set_speed`` schedules a family between its speeds;
   ``ehlib_status`` reports the flags ``EHLIB_STATUS_WATCHDOG`` (tripped: the nominal input
   alone), ``EHLIB_STATUS_SPEED_OUT_OF_RANGE``, ``EHLIB_STATUS_POINT_IRREGULAR``,
-  ``EHLIB_STATUS_CLAMPED`` and ``EHLIB_STATUS_SENSOR`` (a measurement not finite: held over
-  as a point skipped; the file's ``sensor_faults`` of them in one period trip the watchdog). The caller provides the state's memory, ``ehlib_state_size()`` bytes aligned for a
+  ``EHLIB_STATUS_CLAMPED``, ``EHLIB_STATUS_SENSOR`` (a measurement not finite: held over
+  as a point skipped; the file's ``sensor_faults`` of them in one period trip the watchdog),
+  ``EHLIB_STATUS_INPUT_LIMITED`` (``ehlib_applied`` told it the plant got another input than
+  the command: the memory keeps what was applied) and ``EHLIB_STATUS_REARM_SAFE`` (tripped,
+  and the last period under the fallback healthy: ``ehlib_rearm`` restores the memory of the
+  last period that passed the watchdog). ``ehlib_irregular_points`` returns the points
+  irregular since it was last called (``EHLIB_STATUS_POINT_IRREGULAR`` while not 0). The caller provides the state's memory, ``ehlib_state_size()`` bytes aligned for a
   ``double``. The arithmetic is the one of :class:`ehlib.deploy.runtime.Runtime`, term by term
   in the same order; compiled without contraction of multiply-adds (C99's default,
   ``-std=c99``) on an IEEE-754 machine it gives the same commands to the last bit.
@@ -260,8 +268,14 @@ def _tables_c(members):
             ("reference", "REFERENCE", "REFERENCE")]
     if members[0].width:
         used.append(("weights", "WEIGHTS", "WEIGHT"))
+    width = max(m.width for m in members)
     for name, table, access in used:    # the nominal output is not used online: not in the C
-        ints = np.array([t[name][0] for t in ts]) if family else ts[0][name][0]
+        if name == "weights":           # each member's padded with zeros to the widest
+            ints = [np.pad(t[name][0], ((0, 0), (0, width - t[name][0].shape[1])))
+                    for t in ts]
+        else:
+            ints = [t[name][0] for t in ts]
+        ints = np.array(ints) if family else ints[0]
         arrays.append(_c_array(table, ints))
         if family:
             scales = ", ".join(f"{math.ldexp(1.0, t[name][1]).hex()}" for t in ts)
@@ -276,6 +290,12 @@ def _tables_c(members):
             accessors.append(f"#define {access}{args} ((1.0 - (s)->a) * {lo} + (s)->a * {hi})")
         else:
             accessors.append(f"#define {access}{args} ({table}{index} * {table}_SCALE)")
+    if family:
+        arrays.append(f"static const unsigned int PREVIEWS[{len(members)}] = {{"
+                      + ", ".join(str(m.L) for m in members) + "};  /* each member's L */\n")
+        accessors.append("#define PREVIEW(s) PREVIEWS[(s)->lo]")
+    else:
+        accessors.append(f"#define PREVIEW(s) {members[0].L}")
     if members[0].width:
         ints, e = ts[0]["q"]
         arrays.append(_c_array("Q", ints[::-1]))
@@ -321,7 +341,7 @@ def c_source(ctrl):
         instance("ctrl", ctrl, StoredController)
         members, speeds, nearest = [ctrl], None, False
     first = members[0]
-    N, L, width, h = first.period, first.L, max(first.width, 1), first.q_order
+    N, width, h = first.period, max(max(m.width for m in members), 1), first.q_order
     about = (f"/* ehlib controller: law {first.law}, period {N} points"
              + (f", sample time {first.dt!r} s" if first.dt and speeds is None else "")
              + (f", input in {first.units[0]}, output in {first.units[1]}" if first.units else "")
@@ -343,9 +363,11 @@ def c_source(ctrl):
     step = (TEMPLATES / f"step_{law}.c").read_text()
     command_of = (TEMPLATES / f"command_of_{law}.c").read_text()
     source = _template(SOURCE).substitute(
-        about=about, period=N, preview=L, width=width, reach=h, ring=N + h + 1,
+        about=about, period=N, width=width, reach=h, ring=N + h + 1,
         members=len(members), nearest=int(nearest), watchdog=int(watchdog),
         sensor_faults=min(m.sensor_faults for m in members),
+        ramp=first.ramp_periods * N, learning=int(law == "learning"),
+        outside_nearest=int(speeds is not None and ctrl.outside == "nearest"),
         bounded=int(first.bounds is not None), tables=arrays, accessors=accessors, step=step,
         command_of=command_of)
     return header, source
@@ -353,8 +375,10 @@ def c_source(ctrl):
 
 class CompiledController:
     """The exported C, compiled into a shared library and called through ``ctypes``:
-    :meth:`init`, :meth:`step`, :meth:`step_at`, :meth:`set_speed` and :meth:`status` are
-    ``ehlib_init``, ``ehlib_step``, ``ehlib_step_at``, ``ehlib_set_speed`` and ``ehlib_status``
+    :meth:`init`, :meth:`step`, :meth:`step_at`, :meth:`set_speed`, :meth:`status`,
+    :meth:`applied`, :meth:`rearm` and :meth:`irregular_points` are ``ehlib_init``,
+    ``ehlib_step``, ``ehlib_step_at``, ``ehlib_set_speed``, ``ehlib_status``, ``ehlib_applied``,
+    ``ehlib_rearm`` and ``ehlib_irregular_points``
     on a state of ``ehlib_state_size()`` bytes held here."""
 
     def __init__(self, library):
@@ -370,6 +394,11 @@ class CompiledController:
         self.library.ehlib_set_speed.argtypes = [ctypes.c_void_p, ctypes.c_double]
         self.library.ehlib_status.restype = ctypes.c_int
         self.library.ehlib_status.argtypes = [ctypes.c_void_p]
+        self.library.ehlib_applied.argtypes = [ctypes.c_void_p, ctypes.c_double]
+        self.library.ehlib_rearm.restype = ctypes.c_int
+        self.library.ehlib_rearm.argtypes = [ctypes.c_void_p]
+        self.library.ehlib_irregular_points.restype = ctypes.c_ulong
+        self.library.ehlib_irregular_points.argtypes = [ctypes.c_void_p]
         size = self.library.ehlib_state_size()
         self.state = (ctypes.c_double * (-(-size // 8)))()      # aligned for a double
         self.init()
@@ -388,6 +417,15 @@ class CompiledController:
 
     def status(self):
         return int(self.library.ehlib_status(self.state))
+
+    def applied(self, value):
+        self.library.ehlib_applied(self.state, float(value))
+
+    def rearm(self):
+        return bool(self.library.ehlib_rearm(self.state))
+
+    def irregular_points(self):
+        return int(self.library.ehlib_irregular_points(self.state))
 
 
 def compile_c(folder, compiler=None):

@@ -18,6 +18,7 @@ The file is a JSON object::
      "reference": [N], "feedforward": [N], "weights": [[...] N rows] (repetitive)},
      "bounds": [lower, upper] or null,
      "watchdog": {"nominal_rms": e, "noise_rms": s, "k": 1.5} or null, "sensor_faults": M,
+     "mode": "table" | "plug-in", "ramp_periods": R,
      "robustness": {...the range of plant change checked...}, "model": {...} or null,
      "radii": [...the checks it passed...], "margin": m, "settings": {...}, "source": {...},
      "checksum": "sha256:..."}
@@ -34,8 +35,11 @@ latch the fallback (fewer are each stepped as a point skipped: :mod:`ehlib.deplo
 absent in a file of before it: 1, a single one latches); ``robustness`` the range of gain and time scale of the
 plant over which the design's lifted radius stays below ``1 - margin``
 (:func:`ehlib.core.robustness.robust_range`); ``model`` the periodic model designed on (A, B,
-delay), so that a family of controllers can be checked between its speeds. A version 1 file
-(no bounds, no watchdog) is read as well.
+delay), so that a family of controllers can be checked between its speeds; ``mode`` what the
+command is (:data:`MODES`: the machine's whole input, or a correction added to its own
+controller's command, whose fallback is a zero correction); ``ramp_periods`` the periods over
+which the feedforward is ramped in after init. A version 1 file (no bounds, no watchdog) is read
+as well, and a file of before ``mode`` and ``ramp_periods`` as a table with no ramp.
 
 Every table is held as a real-time target holds it (:func:`ehlib.core.fixed_point.quantised`: fixed point
 with :data:`ehlib.core.fixed_point.TABLE_BITS` fractional bits below its full scale), which is what makes
@@ -65,6 +69,9 @@ VERSION = 2
 #: The watchdog's factor by default: a period whose RMS error exceeds this many times the
 #: nominal input's, twice in a row, trips it.
 WATCHDOG_K = 1.5
+#: ... in plug-in mode, where the nominal is the machine's own controller: a correction that
+#: makes the measured error 20% worse than that controller's falls back to it.
+WATCHDOG_K_PLUG_IN = 1.2
 
 
 def sensor_faults_default(period):
@@ -73,6 +80,13 @@ def sensor_faults_default(period):
     failing is not)."""
     return max(1, integer("period", period, low=1) // 20)
 LAWS = ("repetitive", "learning")
+#: What the command is: the machine's whole input (``table``: the nominal input plus the
+#: correction, the fallback the nominal input alone) or a correction added to the command of a
+#: controller the machine already runs (``plug-in``: the nominal input is zero, and the fallback
+#: a zero correction, the machine's own controller alone).
+MODES = ("table", "plug-in")
+#: The periods over which a design's feedforward is ramped in by default after init.
+RAMP_PERIODS = 2
 TABLES = ("nominal_input", "nominal_output", "reference", "feedforward")
 
 
@@ -119,6 +133,11 @@ class StoredController:
     sensor_faults : int, optional
         The non-finite measurements in one period that latch the fallback (default 1, as a
         file of before this field: a single one).
+    mode : {"table", "plug-in"}, optional
+        What the command is (:data:`MODES`; default ``"table"``, as a file of before it).
+    ramp_periods : int, optional
+        The periods over which the feedforward is ramped in after init (default 0, as a file
+        of before it: at once).
     robustness : dict, optional
         The range of plant change checked (:func:`ehlib.core.robustness.robust_range`).
     model : dict, optional
@@ -164,6 +183,8 @@ class StoredController:
     sensor_faults: int = 1
     robustness: dict = field(default_factory=dict)
     model: dict | None = None
+    mode: str = "table"
+    ramp_periods: int = 0
 
     def __post_init__(self):
         if self.law not in LAWS:
@@ -212,6 +233,12 @@ class StoredController:
             raise ValueError(f"noise_rms: expected an RMS noise >= 0, got {s!r}")
         self.noise_rms = float(s)
         self.sensor_faults = integer("sensor_faults", self.sensor_faults, low=1)
+        if self.mode not in MODES:
+            raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {self.mode!r}")
+        if self.mode == "plug-in" and np.any(self.nominal_input != 0.0):
+            raise ValueError("nominal_input: a plug-in controller's nominal input is the zero "
+                             "correction (the machine's own controller alone)")
+        self.ramp_periods = integer("ramp_periods", self.ramp_periods, low=0)
 
     @property
     def threshold(self):
@@ -280,7 +307,8 @@ def controller_to_dict(ctrl):
             "watchdog": None if ctrl.nominal_rms is None else {"nominal_rms": ctrl.nominal_rms,
                                                                "noise_rms": ctrl.noise_rms,
                                                                "k": ctrl.watchdog_k},
-            "sensor_faults": ctrl.sensor_faults,
+            "sensor_faults": ctrl.sensor_faults, "mode": ctrl.mode,
+            "ramp_periods": ctrl.ramp_periods,
             "robustness": dict(ctrl.robustness), "model": ctrl.model}
     data["checksum"] = checksum(data)
     return data
@@ -421,6 +449,8 @@ def controller_from_dict(data, source="data"):
                                 noise_rms=0.0 if watchdog is None
                                 else watchdog.get("noise_rms", 0.0),
                                 sensor_faults=data.get("sensor_faults", 1),
+                                mode=data.get("mode", "table"),
+                                ramp_periods=data.get("ramp_periods", 0),
                                 robustness=dict(data.get("robustness") or {}),
                                 model=data.get("model"), **arrays)
     except ValueError as exc:

@@ -50,6 +50,22 @@ def _value(cell, separator):
     return float(cell)
 
 
+def header_names(path):
+    """The column names of a CSV table's header row, lower case (its separator found as
+    :func:`read_table` finds it); an empty list for a missing or empty file (the reader then
+    says what is wrong)."""
+    if not isinstance(path, (str, pathlib.PurePath)):
+        raise ValueError(f"path: expected a file name, got {type(path).__name__}")
+    try:
+        lines = _text(path).splitlines()
+    except LogError:
+        return []
+    if not lines or not lines[0].strip():
+        return []
+    separator = next((s for s in SEPARATORS if s in lines[0]), ",")
+    return [h.lower() for h in _cells(lines[0], separator)]
+
+
 def read_table(path, required, optional=()):
     r"""The columns of a CSV table by name (the reading rules of the module docstring).
 

@@ -6,12 +6,17 @@ checksum kept), designed at one speed in revolutions a second, on logs taken in 
 domain (one sample at each of the encoder's N points a revolution). The runtime schedules
 between them by the speed it is given (``ehlib_set_speed``): with ``"interpolate"`` every table
 is interpolated linearly between the two members around the speed, with ``"nearest"`` the
-nearer member's tables are used. Outside the members' speeds it falls back to the nominal
-input of the nearer end member and says so in its status. Every member has the same period,
-law, preview L, weights' width, Q filter and bounds. The file is a JSON object::
+nearer member's tables are used. Outside the members' speeds it says so in its status and, as
+the file's ``outside`` says, keeps the nearer end member running (``"nearest"``, the default in
+table mode) or falls back to that member's nominal input (``"fallback"``, the default in plug-in
+mode: a zero correction, the machine's own controller alone; a file of before the field). Every member has the same period,
+law, Q filter, bounds, mode and ramp; members interpolated have the same preview L and
+weights' width too, while with ``"nearest"`` each member runs its own (members of unequal order
+or delay, as ``fit --order auto --delay auto`` may choose at different speeds). The file is a JSON object::
 
     {"format": "ehlib-controller-family", "version": 1, "schedule": "interpolate" | "nearest",
      "speeds": [v_1, ..., v_M] (increasing), "members": [controller, ...],
+     "outside": "nearest" | "fallback",
      "checks": {...the speeds across which the scheduled loop was found stable...},
      "checksum": "sha256:..."}
 """
@@ -28,6 +33,9 @@ from .controller_files import (ControllerFileError, StoredController, checksum, 
 FORMAT = "ehlib-controller-family"
 VERSION = 1
 SCHEDULES = ("interpolate", "nearest")
+#: Outside the members' speeds: the nearer end member runs on (``nearest``), or its nominal
+#: input alone (``fallback``: in plug-in mode a zero correction, the machine's own controller).
+OUTSIDE = ("nearest", "fallback")
 
 
 @dataclass
@@ -43,6 +51,9 @@ class ControllerFamily:
         One controller a speed, of one structure.
     schedule : {"interpolate", "nearest"}, optional
         Between members: interpolate their tables (default) or take the nearer member's.
+    outside : {"nearest", "fallback"}, optional
+        Outside the members' speeds (:data:`OUTSIDE`; default: ``"fallback"`` for plug-in
+        members, ``"nearest"`` for tables).
     checks : dict, optional
         What ``family`` found of the scheduled loop between the speeds
         (:func:`ehlib.core.robustness.scheduled_radii`).
@@ -56,7 +67,8 @@ class ControllerFamily:
     ------
     ValueError
         Fewer than two members, speeds not positive and increasing, members of different
-        structure (period, law, L, width, Q filter, bounds), an unknown schedule.
+        structure (period, law, Q filter, bounds, mode, ramp; with ``"interpolate"`` L and
+        width too), an unknown schedule.
 
     Examples
     --------
@@ -74,6 +86,7 @@ class ControllerFamily:
     members: list
     schedule: str = "interpolate"
     checks: dict = field(default_factory=dict)
+    outside: str | None = None
 
     def __post_init__(self):
         if self.schedule not in SCHEDULES:
@@ -92,14 +105,26 @@ class ControllerFamily:
                 or any(b <= a for a, b in zip(speeds, speeds[1:])):
             raise ValueError(f"speeds: expected positive, increasing speeds, got {speeds}")
         first = members[0]
+        shared = ("period", "law", "q_order", "bounds", "mode", "ramp_periods")
+        if self.schedule == "interpolate":
+            shared += ("L", "width")
         for v, m in zip(speeds[1:], members[1:]):
-            for name in ("period", "law", "L", "width", "q_order", "bounds"):
+            for name in shared:
                 if getattr(m, name) != getattr(first, name):
                     raise ValueError(f"members: the member at {v:g} rev/s has {name} "
                                      f"{getattr(m, name)!r}, the one at {speeds[0]:g} rev/s "
-                                     f"{getattr(first, name)!r}: design every member with the "
-                                     f"same structure (order, delay, --q-order, --bounds)")
+                                     f"{getattr(first, name)!r}: "
+                                     + ("interpolated tables need one structure (order, "
+                                        "delay): schedule 'nearest' runs each member's own"
+                                        if name in ("L", "width") else
+                                        "design every member with the same structure of "
+                                        "--q-order, --bounds, --mode and --ramp"))
         self.speeds, self.members = speeds, members
+        if self.outside is None:
+            self.outside = "fallback" if first.mode == "plug-in" else "nearest"
+        if self.outside not in OUTSIDE:
+            raise ValueError(f"outside: expected one of {', '.join(OUTSIDE)}, got "
+                             f"{self.outside!r}")
 
     @property
     def period(self):
@@ -113,7 +138,7 @@ def family_to_dict(family):
     data = {"format": FORMAT, "version": VERSION, "schedule": family.schedule,
             "speeds": list(family.speeds),
             "members": [controller_to_dict(m) for m in family.members],
-            "checks": dict(family.checks)}
+            "checks": dict(family.checks), "outside": family.outside}
     data["checksum"] = checksum(data)
     return data
 
@@ -192,7 +217,8 @@ def load_family(path):
     try:
         family = ControllerFamily(speeds=data.get("speeds"), members=loaded,
                                   schedule=data.get("schedule"),
-                                  checks=dict(data.get("checks") or {}))
+                                  checks=dict(data.get("checks") or {}),
+                                  outside=data.get("outside", "fallback"))
     except ValueError as exc:
         raise ControllerFileError(f"{source}: {exc}") from None
     if data.get("checksum") != checksum(data):

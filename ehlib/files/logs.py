@@ -3,7 +3,11 @@
 A log is a CSV file with a header row and the columns ``input`` and ``output`` (any order), and
 optionally ``sample``: one row a sample, whole periods, the first sample at point 0 of the period,
 in the machine's units (raw, or deviations about the nominal trajectories of eqs. 6-7:
-:mod:`ehlib.core.nominal` estimates the nominal of a raw log). :func:`read_log` checks it and says,
+:mod:`ehlib.core.nominal` estimates the nominal of a raw log). A *plug-in log*, taken while the
+machine's own controller runs and ehlib adds a correction to its command, has the columns
+``correction`` (the signal added, excitation included) and ``output`` instead, and optionally
+``input`` (the whole command applied): its correction is the model's input, which the machine's
+feedback does not correlate with the output's noise. :func:`read_log` checks it and says,
 with the line number, what is wrong:
 
 * the separator is ``,``, ``;`` or a tab (the header's decides; with ``;`` or a tab a decimal
@@ -43,9 +47,12 @@ import numpy as np
 
 from ..core.angle_domain import resample_to_points
 from ..core.checks import integer
-from .csv_tables import LogError, read_table
+from .csv_tables import LogError, header_names, read_table
 
 COLUMNS = ("input", "output")
+#: A plug-in log's columns: the correction added to the machine's own controller's command
+#: (excitation included) and the output; optionally ``input``, the whole command applied.
+PLUG_IN_COLUMNS = ("correction", "output")
 #: A log "repeats better" with another period when the periodic mean there explains this much
 #: more of a column's variance (and at least :data:`REPEATS` of it).
 BETTER_SHARE = 0.25
@@ -307,6 +314,13 @@ def _check_sample_column(path, sample, period):
                        f"{sample[k - 1]:g}: a sample is missing or repeated")
 
 
+def is_plug_in_log(path):
+    """True when the log at ``path`` is a plug-in log: its header has a ``correction`` column
+    (the signal ehlib adds to the command of the machine's own controller, excitation
+    included), read as the input of the model by :func:`read_log`."""
+    return "correction" in header_names(path)
+
+
 def read_log(path, period, excited=True, allow_outliers=False):
     r"""``(u, y)`` of a CSV log of whole periods (the rules of the module docstring).
 
@@ -326,7 +340,9 @@ def read_log(path, period, excited=True, allow_outliers=False):
     Returns
     -------
     u, y : numpy.ndarray
-        Input and output, whole periods.
+        Input and output, whole periods; of a plug-in log (:func:`is_plug_in_log`) the
+        correction is the input (a log whose correction is zero gives the output under the
+        machine's own controller alone).
 
     Raises
     ------
@@ -356,7 +372,11 @@ def read_log(path, period, excited=True, allow_outliers=False):
     (array([1., 2., 1., 2.]), array([0., 1., 0., 1.]))
     """
     period = integer("period", period, low=1)
-    table = read_table(path, required=COLUMNS, optional=("sample", "angle"))
+    if is_plug_in_log(path):
+        table = read_table(path, required=PLUG_IN_COLUMNS, optional=("sample", "angle", "input"))
+        table["input"] = table.pop("correction")
+    else:
+        table = read_table(path, required=COLUMNS, optional=("sample", "angle"))
     if "sample" in table and "angle" in table:
         raise LogError(f"{path}, line 1: a sample column and an angle column: a log is one "
                        f"sample a point (sample) or sampled in time with its angle (angle)")

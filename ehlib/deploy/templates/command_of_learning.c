@@ -1,2 +1,2 @@
     (void)back;
-    return CLAMP(s, NOMINAL(s, p) + FF(s, p));
+    return CLAMP(s, NOMINAL(s, p) + ff);

@@ -1,4 +1,4 @@
     {
         double u = (s->k >= back) ? s->u_rep[(s->k - back) % RING] : 0.0;
-        return CLAMP(s, NOMINAL(s, p) + (FF(s, p) + u));
+        return CLAMP(s, NOMINAL(s, p) + (ff + u));
     }

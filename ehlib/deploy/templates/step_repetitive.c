@@ -3,8 +3,8 @@
         unsigned int l, c;
         if (!measured) error = k ? s->e[(k + WIDTH - 1) % WIDTH] : 0.0;
         s->e[k % WIDTH] = error;
-        if (k >= L) {
-            unsigned long long kw = k - L;
+        if (k >= PREVIEW(s)) {
+            unsigned long long kw = k - PREVIEW(s);
             unsigned int p = (unsigned int)(kw % N);
             acc = WEIGHT(s, p, 0) * s->e[k % WIDTH];
             for (l = 1; l < WIDTH; l++)
@@ -21,14 +21,23 @@
             }
         }
         s->u_rep[k % RING] = acc;
-        command = NOMINAL(s, j) + (FF(s, j) + acc);
+        command = NOMINAL(s, j) + (ff + acc);
 #if BOUNDED
         {
             double applied = clamped(s, command);
-            if (applied != command) s->u_rep[k % RING] = (applied - NOMINAL(s, j)) - FF(s, j);
-            return applied;
+            if (applied != command) {          /* the memory keeps what was applied */
+                acc = (applied - NOMINAL(s, j)) - ff;
+                s->u_rep[k % RING] = acc;
+            }
+            command = applied;
         }
-#else
-        return command;
 #endif
+        s->cur[j] = acc;
+        s->has_last = 1;
+        s->last_slot = (unsigned int)(k % RING);
+        s->last_j = j;
+        s->last_base = NOMINAL(s, j);
+        s->last_ff = ff;
+        s->last_command = command;
+        return command;
     }
