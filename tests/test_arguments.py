@@ -79,7 +79,7 @@ RECORDS = {"PoorExcitationWarning", "LoopResult", "LiftedStability", "LearningRe
            "Certificate", "LogError", "PeriodWarning", "ModelFileError", "StructureChoice",
            "Validation", "Radius", "ControllerFileError", "Fitted", "Designed", "Learnt",
            "Evaluation", "Decision", "Joined", "RobustRange", "OutlierWarning",
-           "SaturationWarning", "FixedPoint",
+           "SaturationWarning", "FixedPoint", "FitWarning", "FeedbackWarning",
            "nan_metrics"}       # nan_metrics takes no argument
 Z = np.zeros(40)
 CTRL = rc.RepetitiveController(MODEL)
@@ -216,6 +216,7 @@ CASES = {
     "commands.design": (lambda f: commands.design(f["missing"], f["log"], f["dir"] / "c.json",
                                                   law="pid"), "law"),
     "commands.export": (lambda f: commands.export(f["missing"], "c", f["dir"]), "path"),
+    "commands.revert": (lambda f: commands.revert(f["dir"] / "x.csv", 0), "period"),
     "commands.learn": (lambda f: commands.learn(f["missing"], f["log"], f["log"],
                                                 f["dir"] / "n.csv"), "path"),
     "checks.integer": (lambda f: checks.integer("order", "4"), "order"),
@@ -252,6 +253,7 @@ CASES = {
                                    "controllers"),
     "logs.isolated_outliers": (lambda f: logs.isolated_outliers(Z, 20, threshold=-1.0),
                                "threshold"),
+    "validation.feedback_share": (lambda f: validation.feedback_share(Z, Z, lags=0), "lags"),
     "logs.saturation": (lambda f: logs.saturation(np.zeros(0)), "u"),
     "logs.warn_saturation": (lambda f: logs.warn_saturation(f["log"], Z, (1.0, 0.0)), "bounds"),
     "logs.read_prediction": (lambda f: logs.read_prediction(f["log"], 0), "period"),

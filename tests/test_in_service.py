@@ -23,6 +23,7 @@ SLOW_SPEED, FAST_SPEED = 4000.0 / 300, 4000.0 / 200      # the issue's N = 300 a
 MIDDLE = ev.SPEED                                          # between them: N = 240
 PERIODS = 40                                               # a closed-loop run
 LAST = 10                                                  # periods the figures average
+RATE_POINTS = ev.RATE                                      # points a second at the nominal speed
 COMPILER = shutil.which("gcc") or shutil.which("cc")
 
 
@@ -403,6 +404,40 @@ def test_learn_previous_refuses_a_trial_worse_than_predicted_and_writes_nothing(
     assert not (folder / "next2.csv").exists()
 
 
+def test_learn_refuses_a_faulty_trial_at_once_and_revert_restores_the_last_good_input(
+        machine, tmp_path, capsys):
+    """Finding (issue 41): a trial with the input stuck at the limit printed "RMS error 0.00199
+    (... its noise 0.00198)": the fault inflated its own noise estimate, the guard passed it,
+    the refusal came a trial late and nothing reverted. The guard's noise is now the good
+    trials' (kept in a state file), and ``--revert`` writes the last good input."""
+    folder = machine["folder"]
+    model = folder / "middle_model.json"
+    table = ev.nominal_input()
+    right = ev.EngineValve(seed=18)
+    base = ["--reference", folder / "lift.csv", "--band", 12, "--bounds=-7,7"]
+    for trial in range(3):
+        y = right.run(np.tile(table, 3))
+        logs.write_log(tmp_path / f"trial{trial}.csv", np.tile(table, 3), y)
+        extra = ["--previous", tmp_path / f"next{trial - 1}.csv"] if trial else []
+        status, out, err = run(capsys, "learn", model, "--log", tmp_path / f"trial{trial}.csv",
+                               *base, "--out", tmp_path / f"next{trial}.csv", *extra)
+        assert status == 0, out + err
+        ran, table = table, logs.read_prediction(tmp_path / f"next{trial}.csv", N)["input"]
+    assert "good trials' in learn_state.json" in out
+    stuck = np.tile(table, 3)
+    stuck[N + 40:N + 40 + int(0.1 * RATE_POINTS)] = 7.0           # the valve stuck for 0.1 s
+    y = right.run(stuck)
+    logs.write_log(tmp_path / "bad.csv", np.tile(table, 3), y)
+    status, out, err = run(capsys, "learn", model, "--log", tmp_path / "bad.csv", *base,
+                           "--previous", tmp_path / "next2.csv", "--out", tmp_path / "next3.csv")
+    print(out)
+    assert status == 1 and "refused" in out and not (tmp_path / "next3.csv").exists()
+    status, out, err = run(capsys, "learn", model, "--revert", "--out", tmp_path / "back.csv")
+    assert status == 0, err
+    back = logs.read_prediction(tmp_path / "back.csv", N)["input"]
+    np.testing.assert_allclose(back, ran, rtol=1e-12, atol=0)      # the last good trial's input
+
+
 def test_learn_without_a_band_refuses_an_undecided_radius(machine, capsys):
     folder = machine["folder"]
     y = ev.EngineValve(seed=8).run(np.tile(ev.nominal_input(), 3))
@@ -419,13 +454,15 @@ def test_learn_without_a_band_refuses_an_undecided_radius(machine, capsys):
 def test_iv_finds_the_order_within_one_where_least_squares_takes_the_largest(tmp_path, capsys,
                                                                              seed):
     """Finding: under 2% sensor noise least squares is biased, the true structure (3, 2,
-    delay 3) scores 29% held-out fit and --order auto ends at the largest order tried."""
+    delay 3) scores 29% held-out fit and --order auto ends at the largest order tried. Issue
+    41: the search is widened (twice, by two orders) and then warned about, naming it."""
     u, y = ev.raw_log(120, seed=seed, hold=7)
     ev.write_log(tmp_path / "log.csv", u, y)
     base = ["fit", "--csv", tmp_path / "log.csv", "--period", N, "--order", "auto", "--delay",
             "auto", "--max-order", 5, "--max-delay", 4]
     status, out, err = run(capsys, *base, "--out", tmp_path / "ls.json")
     assert status == 0, err
+    assert "the largest tried even after widening the search 2 times" in err
     ls = model_files.load_model(tmp_path / "ls.json")
     status, out, err = run(capsys, *base, "--method", "iv", "--window", 20, "--out",
                            tmp_path / "iv.json")
@@ -433,7 +470,7 @@ def test_iv_finds_the_order_within_one_where_least_squares_takes_the_largest(tmp
     iv = model_files.load_model(tmp_path / "iv.json")
     print(f"seed {seed}: least squares order {ls.na} delay {ls.delay}; iv order {iv.na} delay "
           f"{iv.delay}")
-    assert ls.na == 5                                        # the finding
+    assert ls.na == 5 + 2 * 2                                # the finding, widened
     assert abs(iv.na - ev.TRUE_ORDER) <= 1 and iv.na < 5
 
 

@@ -144,8 +144,22 @@ class Fitted:
     choice: object = None
 
 
+#: A structure chosen by ``fit --order auto`` (or ``--delay auto``) at the largest candidate
+#: widens the search by this many, at most :data:`WIDEN_TIMES` times.
+WIDEN_BY = 2
+WIDEN_TIMES = 2
+#: A held-out free-run fit (%) below which ``fit`` warns, and ``design`` repeats it.
+HELD_OUT_FIT = 50.0
+
+
+class FitWarning(UserWarning):
+    """A log that cannot give a good model as fitted: a low held-out fit, a structure at the edge
+    of the widest search."""
+
+
 def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=None, units=None,
-        lti=False, max_order=6, max_delay=5, method="ls", bounds=None, allow_outliers=False):
+        lti=False, max_order=6, max_delay=5, method="ls", bounds=None, allow_outliers=False,
+        input_kind="commanded"):
     """Fit eq. (13) to a log about its nominal and save the model (``python -m ehlib fit``).
 
     Parameters
@@ -186,6 +200,20 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
     allow_outliers : bool, optional
         Read a log with an isolated output sample far off its nominal, with a warning naming
         its line (default False: refused).
+    input_kind : {"commanded", "applied"}, optional
+        What the log's input holds: the command the controller asked for (default: where it
+        sits at a limit the machine applied less, and the model is biased there) or the input
+        the machine applied (after its limits: the model is fitted on what the plant got).
+
+    Warns
+    -----
+    ehlib.core.validation.FeedbackWarning
+        The input responds to the output (:func:`ehlib.core.validation.feedback_share`): a log
+        taken in closed loop, where least squares is biased (a plug-in log, whose input is the
+        correction, is not).
+    FitWarning
+        A held-out fit below :data:`HELD_OUT_FIT`, or a structure at the largest candidate
+        after widening the search :data:`WIDEN_TIMES` times.
 
     Returns
     -------
@@ -209,22 +237,61 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
         raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     if method == "iv" and lti:
         raise ValueError("method: iv fits the periodic model; use least squares with --lti")
+    if input_kind not in ("commanded", "applied"):
+        raise ValueError(f"input_kind: expected 'commanded' or 'applied', got {input_kind!r}")
     u, y = logs.read_log(csv, period, allow_outliers=allow_outliers)
-    logs.warn_saturation(csv, u, bounds)
+    plug_in = logs.is_plug_in_log(csv)
+    logs.warn_saturation(csv, u, bounds, applied=input_kind == "applied")
     n, source = _nominal(nominal, period, u, y, log=csv)
     du, dy = n.deviations(u, y)
+    share = None
+    if du.size >= 60:
+        share = validation.feedback_share(du, dy)
+        if share > validation.FEEDBACK_SHARE and not plug_in:
+            warnings.warn(f"{csv}: the input responds to the output (the output explains "
+                          f"{100 * share:.1f}% of the input's variance beyond the input's own "
+                          f"past; an open-loop log gives under "
+                          f"{100 * validation.FEEDBACK_SHARE:g}%): the log was taken in closed "
+                          f"loop, with a controller feeding the measured output back, where "
+                          f"least squares is biased by the output's noise. Log in plug-in mode "
+                          f"(a correction column added to the controller's command, README) or "
+                          f"fit with --method iv", validation.FeedbackWarning, stacklevel=2)
     choice = None
     if auto:
-        orders = range(1, integer("max_order", max_order, low=1) + 1) if order == "auto" \
-            else [order]
-        delays = range(1, integer("max_delay", max_delay, low=1) + 1) if delay == "auto" \
-            else [delay]
-        if nominal == "mean":              # each fold about its own training periods' mean
-            choice = choose_by_prediction(u, y, period, orders, delays, nb=nb, window=window,
-                                          method=method)
-        else:
-            choice = choose_by_prediction(du, dy, period, orders, delays, nb=nb, window=window,
-                                          estimate_nominal=False, method=method)
+        top_order = integer("max_order", max_order, low=1)
+        top_delay = integer("max_delay", max_delay, low=1)
+        for widened in range(WIDEN_TIMES + 1):
+            orders = range(1, top_order + 1) if order == "auto" else [order]
+            delays = range(1, top_delay + 1) if delay == "auto" else [delay]
+            if nominal == "mean":          # each fold about its own training periods' mean
+                choice = choose_by_prediction(u, y, period, orders, delays, nb=nb,
+                                              window=window, method=method)
+            else:
+                choice = choose_by_prediction(du, dy, period, orders, delays, nb=nb,
+                                              window=window, estimate_nominal=False,
+                                              method=method)
+            edges = [name for name, auto_, got, top in (
+                ("order", order == "auto", choice.order, top_order),
+                ("delay", delay == "auto", choice.delay, top_delay)) if auto_ and got == top > 1]
+            if not edges:
+                break
+            if widened == WIDEN_TIMES:
+                warnings.warn(f"{csv}: the chosen {' and '.join(edges)} "
+                              f"({', '.join(str(getattr(choice, e)) for e in edges)}) is the "
+                              f"largest tried even after widening the search {WIDEN_TIMES} "
+                              f"times: the log does not decide the structure (too noisy, too "
+                              f"little excitation, or closed loop); give it with --order and "
+                              f"--delay, or log more", FitWarning, stacklevel=2)
+                break
+            top_order += WIDEN_BY if "order" in edges else 0
+            top_delay += WIDEN_BY if "delay" in edges else 0
+        chosen_fit = float(choice.table[choice.table.chosen].iloc[0].fit_pct)
+        if chosen_fit < HELD_OUT_FIT:
+            warnings.warn(f"{csv}: the chosen structure's free-run fit on held-out periods is "
+                          f"{chosen_fit:.1f}%, below {HELD_OUT_FIT:g}%: the model predicts "
+                          f"the machine poorly (log more periods, excite more"
+                          + ("" if plug_in else ", or log in plug-in mode if a controller ran")
+                          + "); design will repeat this", FitWarning, stacklevel=2)
         order, delay, nb = choice.order, choice.delay, choice.nb
     model = fit_data(du, dy, period, order, delay, nb=nb, window=window, periodic=not lti,
                      source=csv, method=method)
@@ -232,12 +299,16 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
                                 units=None if units is None else tuple(units))
     fitted_on = {"log": pathlib.Path(csv).name, "samples": int(u.size), "period": period,
                  "nominal": source, "command": "python -m ehlib fit", "method": method,
-                 "input": "correction" if logs.is_plug_in_log(csv) else "input"}
+                 "input": "correction" if plug_in else "input", "input_kind": input_kind}
+    if share is not None:
+        fitted_on["feedback_share"] = share
     try:                                   # the watchdog's noise (design): white on the output
         fitted_on["sensor_noise_rms"] = validation.sensor_noise_rms(model, du, dy, period=period)
     except ValueError:                     # a log too short to score: no estimate kept
         pass
     if choice is not None:
+        fitted_on["held_out_fit_pct"] = float(
+            choice.table[choice.table.chosen].iloc[0].fit_pct)
         rows = choice.table.round(4).to_dict(orient="records")
         fitted_on["structure"] = {"rule": choice.rule, "table": [
             {k: (v if not isinstance(v, float) or np.isfinite(v) else None) for k, v in r.items()}
@@ -648,7 +719,19 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     if not isinstance(model, PeriodicARXModel):
         raise ValueError(f"{model_path}: a time-invariant model: fit the periodic model (the "
                          f"controller is designed point by point)")
-    kept_input = model_files.fitted_on(model_path).get("input", "input")
+    kept = model_files.fitted_on(model_path)
+    kept_input = kept.get("input", "input")
+    held_out = kept.get("held_out_fit_pct")
+    if isinstance(held_out, (int, float)) and held_out < HELD_OUT_FIT:
+        warnings.warn(f"{model_path}: fitted with a free-run fit of {held_out:.1f}% on held-out "
+                      f"periods (below {HELD_OUT_FIT:g}%): its radii are of a model that "
+                      f"predicts the machine poorly", FitWarning, stacklevel=2)
+    share = kept.get("feedback_share")
+    if isinstance(share, (int, float)) and share > validation.FEEDBACK_SHARE \
+            and kept_input != "correction":
+        warnings.warn(f"{model_path}: fitted on a log taken in closed loop (the output explains "
+                      f"{100 * share:.1f}% of the input's variance): least squares is biased "
+                      f"there; refit on a plug-in log", validation.FeedbackWarning, stacklevel=2)
     if mode is None:
         mode = "plug-in" if kept_input == "correction" else "table"
     if mode not in MODES:
@@ -829,6 +912,9 @@ class Learnt:
     reason: str = ""
     previous_predicted: float | None = None
     previous_trial: float | None = None
+    own_noise: float = 0.0
+    state: object = None
+    good_trials: int = 0
 
 
 #: ``learn --previous`` stops when the measured error exceeds the prediction (or the trial
@@ -836,8 +922,73 @@ class Learnt:
 NOISE_ALLOWANCE = 3.0
 
 
+#: The state file ``learn`` keeps beside the input it writes (unless given): the good trials.
+LEARN_STATE = "learn_state.json"
+#: A trial whose own noise estimate is more than this many times the good trials' is refused:
+#: a fault (a stuck input, a failing sensor) inflates its own spread.
+NOISIER = 3.0
+
+
+def _read_learn_state(path, N):
+    """The good trials kept in ``path`` (a list of dicts), [] when there is no such file."""
+    import json
+    path = pathlib.Path(path)
+    if not path.is_file():
+        return []
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not a learn state file (not JSON: {exc})") from None
+    good = data.get("good") if isinstance(data, dict) else None
+    if not isinstance(good, list) or data.get("format") != "ehlib-learn-state" or not all(
+            isinstance(g, dict) and len(g.get("input", [])) == N and
+            isinstance(g.get("noise"), (int, float)) for g in good):
+        raise ValueError(f"{path}: not a learn state file of {N} points (written by learn)")
+    return good
+
+
+def _write_learn_state(path, good):
+    import json
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"format": "ehlib-learn-state", "good": good}, indent=1) + "\n")
+
+
+def _write_next(path, nxt, predicted, e):
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("point,input,predicted_error,trial_error\n" + "\n".join(
+        f"{j},{v!r},{p!r},{m!r}" for j, (v, p, m) in
+        enumerate(zip(np.asarray(nxt).tolist(), np.asarray(predicted).tolist(),
+                      np.asarray(e).tolist()))) + "\n")
+    return path
+
+
+def revert(out, period, state=None):
+    """Write the input of the last good trial ``learn`` kept (``python -m ehlib learn
+    --revert``) to ``out``, as ``learn`` writes an input (its error as measured, predicted and
+    trial error alike), so that the next trial runs it and ``learn --previous out`` compares
+    with it. ``state`` defaults to :data:`LEARN_STATE` beside ``out``. Returns the good
+    trial's record.
+
+    Raises
+    ------
+    ValueError
+        No state file, or one that keeps no good trial.
+    """
+    period = integer("period", period, low=1)
+    state = pathlib.Path(state) if state is not None else pathlib.Path(out).parent / LEARN_STATE
+    good = _read_learn_state(state, period)
+    if not good:
+        raise ValueError(f"state: {state} keeps no good trial to revert to (learn writes it "
+                         f"when it accepts a trial)")
+    last = good[-1]
+    _write_next(out, last["input"], last["error"], last["error"])
+    return last
+
+
 def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step=0.5,
-          margin=MARGIN, previous=None):
+          margin=MARGIN, previous=None, state=None):
     """The next trial's input from a measured trial: the norm-optimal update of
     :class:`ehlib.core.learning.NormOptimalILC` on the model's lifted operator, written with
     the error the model predicts for it.
@@ -872,6 +1023,12 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
         The law's penalty and step, the verdict's margin.
     previous : str or pathlib.Path, optional
         The file of the ``learn`` that gave this trial's input.
+    state : str or pathlib.Path, optional
+        The state file of the good trials (default :data:`LEARN_STATE` beside ``out``): each
+        accepted trial's input, error and noise is kept there; the guard's noise is the median
+        of the good trials' (a faulty trial inflates its own spread, which would blind it), and
+        a trial more than :data:`NOISIER` times noisier than them is refused as a fault.
+        :func:`revert` writes the last good input back.
 
     Returns
     -------
@@ -902,6 +1059,11 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     e = r - used.mean(axis=0)
     noise = float(np.sqrt(np.mean(used.var(axis=0, ddof=1) / used.shape[0]))) \
         if used.shape[0] > 1 else 0.0
+    own_noise = noise
+    state = pathlib.Path(state) if state is not None else pathlib.Path(out).parent / LEARN_STATE
+    good = _read_learn_state(state, N)
+    if good:                               # the noise of the good trials, not this one's own
+        noise = float(np.median([g["noise"] for g in good]))
     trial_rms = float(np.sqrt(np.mean(np.square(e))))
     G = learning.lifted_operator(model)
     basis = None if band is None else _band_basis(N, band)
@@ -912,6 +1074,7 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
     done = Learnt(next_input=nxt, path=None, trial_rms=trial_rms,
                   predicted_rms=float(np.sqrt(np.mean(np.square(predicted)))), radius=radius,
                   periods=periods, noise=noise)
+    done.own_noise, done.state, done.good_trials = own_noise, state, len(good)
     if radius.verdict != "stable":
         done.accepted = False
         done.reason = (f"the learning's radius on its own model is {radius.verdict} "
@@ -928,7 +1091,13 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
         done.previous_predicted = float(np.sqrt(np.mean(np.square(before["predicted_error"]))))
         done.previous_trial = float(np.sqrt(np.mean(np.square(before["trial_error"]))))
         allowance = NOISE_ALLOWANCE * noise
-        if trial_rms > done.previous_predicted + allowance:
+        if good and own_noise > NOISIER * noise:
+            done.accepted = False
+            done.reason = (f"the trial's own noise {own_noise:.3g} is more than {NOISIER:g} "
+                           f"times the {noise:.3g} of the {len(good)} good trials kept in "
+                           f"{state.name}: a fault in the trial (a stuck input, a failing "
+                           f"sensor)? --revert writes the last good input")
+        elif trial_rms > done.previous_predicted + allowance:
             done.accepted = False
             done.reason = (f"the trial's RMS error {trial_rms:.4g} exceeds the "
                            f"{done.previous_predicted:.4g} its model predicted by more than "
@@ -939,14 +1108,14 @@ def learn(model_path, log, reference, out, band=None, bounds=None, mu=1e-2, step
                            f"{done.previous_trial:.4g} of the trial before by more than the "
                            f"noise ({NOISE_ALLOWANCE:g} x {noise:.3g})")
         if not done.accepted:
-            done.reason += ": the model no longer describes the plant (fit it again)"
+            if "a fault in the trial" not in done.reason:
+                done.reason += (": the model no longer describes the plant (fit it again), or "
+                                "the trial was faulty (--revert writes the last good input)")
             return done
-    path = pathlib.Path(out)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("point,input,predicted_error,trial_error\n" + "\n".join(
-        f"{j},{v!r},{p!r},{m!r}" for j, (v, p, m) in
-        enumerate(zip(nxt.tolist(), predicted.tolist(), e.tolist()))) + "\n")
-    done.path = path
+    good.append({"log": pathlib.Path(log).name, "trial_rms": trial_rms, "noise": own_noise,
+                 "input": held.tolist(), "error": e.tolist()})
+    _write_learn_state(state, good)
+    done.path = _write_next(out, nxt, predicted, e)
     return done
 
 

@@ -77,6 +77,9 @@ def _arguments(name, p):
         p.add_argument("--bounds", type=bounds, default=None,
                        help="LO,HI: the machine's input limits (a log whose commands reach them "
                             "is warned about)")
+        p.add_argument("--input", choices=("commanded", "applied"), default="commanded",
+                       help="what the log's input holds: the command asked for (default) or "
+                            "the input the machine applied, after its limits")
         p.add_argument("--allow-outliers", action="store_true",
                        help="read a log with an isolated output sample far off its nominal "
                             "(warned, with its line) instead of refusing it")
@@ -171,8 +174,8 @@ def _arguments(name, p):
         p.add_argument("--out", required=True, help="the folder to write into")
     elif name == "learn":
         p.add_argument("model", help="the periodic model file")
-        p.add_argument("--log", required=True, help="the trial: a raw log, one input held")
-        p.add_argument("--reference", required=True, help="the reference table")
+        p.add_argument("--log", default=None, help="the trial: a raw log, one input held")
+        p.add_argument("--reference", default=None, help="the reference table")
         p.add_argument("--band", type=int, default=None, help="learn in harmonics 0..H only")
         p.add_argument("--bounds", type=bounds, default=None, help="LO,HI: the input's limits")
         p.add_argument("--mu", type=float, default=1e-2, help="penalty (0.01)")
@@ -181,6 +184,11 @@ def _arguments(name, p):
         p.add_argument("--previous", default=None,
                        help="the table the learn before wrote (the input this trial ran, with "
                             "its predicted error): stop when the trial's error exceeds it")
+        p.add_argument("--state", default=None,
+                       help="the good trials' state file (default learn_state.json beside "
+                            "--out): their noise is the guard's")
+        p.add_argument("--revert", action="store_true",
+                       help="write the last good trial's input to --out (no --log needed)")
         p.add_argument("--out", required=True,
                        help="the next input's table (point,input,predicted_error,trial_error)")
 
@@ -190,7 +198,7 @@ def _fit(args):
                         window=args.window, nominal=args.nominal, dt=args.dt, units=args.units,
                         lti=args.lti, max_order=args.max_order, max_delay=args.max_delay,
                         method=args.method, bounds=args.bounds,
-                        allow_outliers=args.allow_outliers)
+                        allow_outliers=args.allow_outliers, input_kind=args.input)
     model, N = done.model, args.period
     print(f"log: {args.csv}, {done.samples} samples, {done.samples // N} periods of {N}")
     print(f"nominal subtracted: {done.nominal_source}")
@@ -401,11 +409,24 @@ def _export(args):
 
 
 def _learn(args):
+    if args.revert:
+        model = commands.load_model(args.model)
+        last = commands.revert(args.out, model.period, state=args.state)
+        print(f"reverted: the input of the last good trial ({last['log']}, RMS error "
+              f"{last['trial_rms']:.4g}): wrote {args.out}")
+        return 0
+    if args.log is None or args.reference is None:
+        raise ValueError("log: learn needs the trial (--log) and the reference (--reference), "
+                         "unless --revert")
     done = commands.learn(args.model, args.log, args.reference, args.out, band=args.band,
                           bounds=args.bounds, mu=args.mu, step=args.step, margin=args.margin,
-                          previous=args.previous)
+                          previous=args.previous, state=args.state)
+    source = (f"the median of the {done.good_trials} good trials' in {done.state.name}; this "
+              f"trial's own {done.own_noise:.3g}" if done.good_trials else
+              "from its own periods' spread: no good trial kept yet")
     print(f"trial {args.log}: {done.periods} periods, RMS error {done.trial_rms:.4g} (the RMS "
-          f"of the error averaged over the periods after the first; its noise {done.noise:.3g})")
+          f"of the error averaged over the periods after the first; its noise {done.noise:.3g}, "
+          f"{source})")
     if done.previous_predicted is not None:
         print(f"  {args.previous} predicted {done.previous_predicted:.4g} for it; the trial "
               f"before measured {done.previous_trial:.4g}")

@@ -256,9 +256,12 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
     table = pd.DataFrame(rows)
     usable = table[np.isfinite(table["fit_pct"])]
     if usable.empty and (table["fit_pct"] == -np.inf).any():
-        raise ValueError("u, y: every candidate's free run diverged on a held-out block (a log "
-                         "too noisy for a model of each point: pool neighbouring points with a "
-                         "window, or log more periods)")
+        pool = (f"the window of {window} points given pools neighbouring points already: a "
+                f"wider one pools more" if window else
+                "pool neighbouring points with a window (--window)")
+        raise ValueError(f"u, y: every candidate's free run diverged on a held-out block (a log "
+                         f"too noisy for a model of each point, by {method}: {pool}, or log "
+                         f"more periods)")
     if usable.empty:
         raise ValueError(f"u, y: {periods} periods are too few for every candidate's parameters "
                          f"once a block is held out; log more periods")

@@ -254,3 +254,73 @@ def sensor_noise_rms(model, u, y, period=None):
     A, _ = _tables(model)
     figures = validate(model, u, y, period=period)
     return float(figures.one_step_rms / np.sqrt(np.mean(np.sum(A * A, axis=1))))
+
+
+#: The share of a log's input variance its output explains beyond the input's own past
+#: (:func:`feedback_share`) above which the log is taken as closed loop.
+FEEDBACK_SHARE = 0.02
+
+
+class FeedbackWarning(UserWarning):
+    """A log whose input responds to its output: taken in closed loop (:func:`feedback_share`)."""
+
+
+def feedback_share(u, y, lags=6):
+    r"""How much the input ``u`` responds to the output ``y``: the share of the input's variance
+    that the outputs ``y(k), .., y(k - lags + 1)`` explain beyond the input's own past
+    ``u(k - 1), .., u(k - lags)`` (a test of feedback in the sense of Granger: in an open-loop
+    log the input is made without the output, and its past alone predicts it as well as with
+    the output; a controller that feeds the measured output back makes it respond to the
+    output's noise, which biases least squares).
+
+    Parameters
+    ----------
+    u, y : array_like, shape (n,)
+        Input and output, deviations from their nominal (:mod:`ehlib.core.nominal`).
+    lags : int, optional
+        The lags of each (6).
+
+    Returns
+    -------
+    float
+        ``1 - RSS(u on its past and y) / RSS(u on its past)``, in [0, 1]; above
+        :data:`FEEDBACK_SHARE` the log is closed loop. On the tests' machines open-loop logs
+        give at most 0.007 (inputs held over several points included), a log taken with a
+        proportional controller running, its whole command as the input, 0.088.
+
+    Raises
+    ------
+    ValueError
+        ``u`` and ``y`` of other lengths or shorter than ``10 lags``, ``lags`` below 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.core.validation import feedback_share
+    >>> rng = np.random.default_rng(0)
+    >>> c, v = rng.standard_normal(5000), 0.3 * rng.standard_normal(5000)
+    >>> y = np.zeros(5000); u = np.zeros(5000)
+    >>> for k in range(1, 5000):
+    ...     y[k] = 0.5 * y[k - 1] + u[k - 1] + v[k]
+    ...     u[k] = c[k] - 0.8 * y[k]                     # a P controller on the measurement
+    >>> feedback_share(u, y) > 0.02, feedback_share(c, y - v + v) > 0.02
+    (True, False)
+    """
+    lags = integer("lags", lags, low=1)
+    u, y = np.asarray(u, dtype=float), np.asarray(y, dtype=float)
+    if u.ndim != 1 or u.shape != y.shape or u.size < 10 * lags:
+        raise ValueError(f"u, y: expected two 1-D arrays of one length, at least {10 * lags}")
+    rows = np.arange(lags, u.size)
+    target = u[rows]
+    own = np.column_stack([np.ones(rows.size)] + [u[rows - i] for i in range(1, lags + 1)])
+    both = np.column_stack([own] + [y[rows - i] for i in range(lags)])
+
+    def rss(X):
+        beta = np.linalg.lstsq(X, target, rcond=None)[0]
+        r = target - X @ beta
+        return float(r @ r)
+
+    alone = rss(own)
+    if alone == 0.0:
+        return 0.0
+    return float(max(0.0, 1.0 - rss(both) / alone))

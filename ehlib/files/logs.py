@@ -193,18 +193,25 @@ def saturation(u, bounds=None):
     return float(np.mean(u <= lower)), float(np.mean(u >= upper)), lower, upper
 
 
-def warn_saturation(path, u, bounds=None):
+def warn_saturation(path, u, bounds=None, applied=False):
     """Warn (:class:`SaturationWarning`, naming ``path``) when more than :data:`AT_LIMIT` of the
-    commands ``u`` reach a limit (:func:`saturation`): the machine did not apply what the log
-    says, and a model fitted on it is biased there. Returns the shares."""
+    commands ``u`` reach a limit (:func:`saturation`). A log of the commands asked for
+    (``applied`` False): the machine did not apply what the log says, and a model fitted on it
+    is biased there. A log of the input applied (``applied``, ``fit --input applied``): the
+    model is fitted on what the plant got, but the machine sat at its limit there, where a
+    controller cannot act. Returns the shares."""
     low, high, lower, upper = saturation(u, bounds)
     for share, limit, side in ((low, lower, "lower"), (high, upper, "upper")):
         if share > AT_LIMIT:
             given = "the limit given" if bounds is not None else (
                 "its extreme value, repeated exactly: a clipped command?")
+            what = ("the log holds the input applied, so the model is fitted on what the plant "
+                    "got, but the machine sat at its limit there: excite within the limits"
+                    if applied else
+                    "the machine applied less than the log says there (if the log holds the "
+                    "input applied, say so: --input applied): excite within the limits")
             warnings.warn(f"{path}: {100 * share:.1f}% of the commands sit at the {side} limit "
-                          f"{limit:g} ({given}); the machine applied less than the log says "
-                          f"there: excite within the limits", SaturationWarning, stacklevel=2)
+                          f"{limit:g} ({given}); {what}", SaturationWarning, stacklevel=2)
     return low, high
 
 
