@@ -253,3 +253,5 @@ def test_a_refusal_says_what_moves_it_and_never_none_times(plant, capsys):
     assert "none times" not in out
     if status:
         assert "--nb 1" in out and "what moves it" in out
+        assert "the slowest mode (modulus" in out and "mostly harmonic" in out
+        assert "--gain 0.25 gives" in out and "--q-order 8 gives" in out

@@ -19,13 +19,14 @@ A nominal is named the same way everywhere: ``"mean"`` (the periodic mean of the
 from __future__ import annotations
 
 import dataclasses
+import json
 import pathlib
 import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core import ident, learning, repetitive, stability, validation
+from ..core import ident, learning, lifted, repetitive, stability, validation
 from ..core import robustness as robust
 from ..core.checks import integer, number
 from ..core.fixed_point import quantised
@@ -846,11 +847,9 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
         refused = "; ".join(f"{x.verdict} on {x.on} ({x.name}: "
                             f"{stability.radius_text(x.value)}, margin {x.margin:g})"
                             for x in unstable)
-        if law == "repetitive" and model.nb > 1:
-            refused += (f"; what moves it: the model's B has degree {model.nb}, and a radius "
-                        f"near 1 is a mode that learns slowly: a model fitted with --nb 1 "
-                        f"learns faster (on the book's rigs the degree of B decides the "
-                        f"design, chapter 7); a lower --gain slows every mode")
+        if law == "repetitive":
+            refused += "; " + why_refused(controller, model, gain=gain, q_order=q_order,
+                                          scheduling=scheduling)
     found = robust.robust_range(radius_on, model, margin) if robustness else None
     if found is not None:
         details["robustness"] = found
@@ -865,6 +864,47 @@ def design(model_path, reference, out, nominal="model", q_order=4, plant=None, m
     path = None if refused else save_controller(ctrl, out)
     return Designed(ctrl=ctrl, radii=radii, accepted=refused is None, reason=refused or "",
                     path=path, nominal_source=source, details=details)
+
+
+def why_refused(controller, model, gain, q_order, scheduling="output"):
+    """What a refused repetitive design's radius is made of and what moves it, in words: the
+    slowest mode of the lifted loop on the model (:func:`ehlib.core.lifted.slowest_mode`: its
+    modulus, its harmonic of the period and the points where it is largest), and the radius
+    the same design has at half the update gain, with a Q filter of twice the order, and (for a
+    model whose B has degree above 1) the advice of a model with ``--nb 1``, whose learning is
+    faster (on the book's rigs the degree of B decides the design, chapter 7).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.core import ident, repetitive
+    >>> from ehlib.cli.commands import why_refused
+    >>> model = ident.PeriodicARXModel.from_lti(
+    ...     ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1), 20)
+    >>> c = repetitive.RepetitiveController(model)
+    >>> why_refused(c, model, gain=1.0, q_order=4).startswith("the slowest mode")
+    True
+    """
+    mode = lifted.slowest_mode(controller)
+    points = mode["points"]
+    span = (f"{points[0]}-{points[-1]}" if points == list(range(points[0], points[-1] + 1))
+            else ", ".join(map(str, points)))
+    text = (f"the slowest mode (modulus {mode['modulus']:.4f}, angle "
+            f"{mode['angle_deg']:.0f} degrees a period) is mostly harmonic {mode['harmonic']} "
+            f"of the period ({100 * mode['harmonic_share']:.0f}% of its command), largest at "
+            f"points {span}; what moves it:")
+    moves = []
+    for label, kwargs in ((f"--gain {gain / 2:g}", {"gain": gain / 2, "q_order": q_order}),
+                          (f"--q-order {2 * q_order}", {"gain": gain, "q_order": 2 * q_order})):
+        other = repetitive.RepetitiveController(model, scheduling=scheduling, **kwargs)
+        value = stability.repetitive_radius(other).value
+        moves.append(f"{label} gives {stability.radius_text(value)}")
+    if model.nb > 1:
+        moves.append(f"the model's B has degree {model.nb}: one fitted with --nb 1 learns "
+                     f"faster (on the book's rigs the degree of B decides the design, "
+                     f"chapter 7)")
+    moves.append("a longer log, if the second model's radius differs much from the first's")
+    return text + " " + "; ".join(moves)
 
 
 def export(ctrl_path, fmt, out):
@@ -931,7 +971,6 @@ NOISIER = 3.0
 
 def _read_learn_state(path, N):
     """The good trials kept in ``path`` (a list of dicts), [] when there is no such file."""
-    import json
     path = pathlib.Path(path)
     if not path.is_file():
         return []
@@ -948,7 +987,6 @@ def _read_learn_state(path, N):
 
 
 def _write_learn_state(path, good):
-    import json
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"format": "ehlib-learn-state", "good": good}, indent=1) + "\n")

@@ -340,6 +340,13 @@ def _check(args):
               "verdict: --band H checks it)")
     print("every radius is below 1 by the margin" if ok else
           "not every radius is below 1 by the margin: do not run these designs as they are")
+    model = commands.load_model(args.model)
+    repetitive_refused = any(r.verdict != "stable" and "repetitive" in r.name for r in deciding)
+    if repetitive_refused and isinstance(model, commands.PeriodicARXModel):
+        controller = commands.repetitive.RepetitiveController(model, q_order=args.q_order,
+                                                              gain=args.gain)
+        print("why: " + commands.why_refused(controller, model, gain=args.gain,
+                                             q_order=args.q_order))
     print("(a radius on a model is not a proof on the machine: check on models fitted on other "
           "logs too, --plant)")
     if args.json:

@@ -232,6 +232,56 @@ def lifted_stability(controller, plant=None, n_dominant=6):
                            dominant=eig[order[:n_dominant]], n_states=X.shape[0])
 
 
+def slowest_mode(controller, plant=None, points=5):
+    """What the lifted loop's slowest mode is (the eigenvector of the eigenvalue of largest
+    modulus of :func:`monodromy`): its modulus and angle, the harmonic of the period that holds
+    most of its command (the DFT of the command part of the eigenvector over one period, which
+    is the correction the mode repeats), that harmonic's share of the mode's energy, and the
+    points where its command is largest. For a refusal that says why.
+
+    Parameters
+    ----------
+    controller : RepetitiveController
+        The repetitive controller of eq. (15).
+    plant : PeriodicARXModel, optional
+        The plant (default the controller's own model).
+    points : int, optional
+        How many points of largest command to name (5).
+
+    Returns
+    -------
+    dict
+        ``modulus``, ``angle_deg``, ``harmonic``, ``harmonic_share``, ``points`` (increasing).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ehlib.core import ident, lifted, repetitive
+    >>> model = ident.ARXModel(A=np.array([1.0, -0.5]), B=np.array([0.5, 0.25]), delay=1)
+    >>> c = repetitive.RepetitiveController(model, period=20)
+    >>> sorted(lifted.slowest_mode(c))
+    ['angle_deg', 'harmonic', 'harmonic_share', 'modulus', 'points']
+    """
+    points = integer("points", points, low=1)
+    X = monodromy(controller, plant)
+    eig, vectors = np.linalg.eig(X)
+    k = int(np.argsort(-_libm.cabs(eig), kind="stable")[0])
+    N = controller.N
+    u = vectors[:N, k][::-1]                   # u(k - N) .. u(k - 1): points 0 .. N - 1
+    size = _libm.cabs(np.fft.fft(u))
+    full = size * size                          # a complex mode: harmonic h at bins h and N - h
+    power = full[:N // 2 + 1].copy()
+    power[1:(N + 1) // 2] += full[N - 1:N // 2:-1]
+    total = float(np.sum(power))
+    harmonic = int(np.argmax(power))
+    size = _libm.cabs(u)
+    top = np.sort(np.argsort(-size, kind="stable")[:points])
+    return {"modulus": float(_libm.cabs(eig[k])),
+            "angle_deg": float(_libm.angle(eig[k]) * (180.0 / np.pi)),
+            "harmonic": harmonic, "harmonic_share": float(power[harmonic] / total) if total
+            else 0.0, "points": [int(j) for j in top]}
+
+
 def require_stable(controller, plant=None, force=False):
     """Raise ``ValueError`` unless the lifted loop is stable (``force=True`` only warns)."""
     result = lifted_stability(controller, plant)
