@@ -275,3 +275,31 @@ def own_rms(periods, speed=NOMINAL_SPEED, seed=5, faults=None):
         x[i] = m.position
         m.apply(m.own(y))
     return period_rms(x)
+
+
+def stepped_plug_in_log(path, plan, seed=3, rate=2000.0, amplitude=0.6):
+    """A plug-in log sampled in time at ``rate`` Hz while the machine turns at the speeds of
+    ``plan`` (``[(revolutions a second, seconds), ...]``), its own controller running and a
+    white correction added: the columns ``angle,speed,correction,output`` (the plant frozen at
+    each sample's angle, the command acting one sample later)."""
+    rng, noise = np.random.default_rng(seed + 4000), np.random.default_rng(seed)
+    r = reference()
+    state, pending, turns = [0.0, 0.0, 0.0], 0.0, 0.0
+    rows = ["angle,speed,correction,output"]
+    for v, seconds in plan:
+        for _ in range(int(seconds * rate)):
+            th = turns % 1.0
+            point = th * N
+            lo, frac = int(point) % N, point - int(point)
+            ref = (1 - frac) * r[lo] + frac * r[(lo + 1) % N]
+            y = state[1] + NOISE * float(noise.standard_normal())
+            c = amplitude * rng.uniform(-1, 1)
+            own = ref / K_STATIC + KP * (ref - y)
+            u, pending = pending, max(-LIMIT, min(LIMIT, own + c))
+            Ad, Bd = _zoh(2 * math.pi * th, 1.0 / rate, 1.0)
+            state = [Ad[i][0] * state[0] + Ad[i][1] * state[1] + Ad[i][2] * state[2] + Bd[i] * u
+                     for i in range(3)]
+            rows.append(f"{360 * th!r},{v!r},{float(c)!r},{float(y)!r}")
+            turns += v / rate
+    path.write_text("\n".join(rows) + "\n")
+    return path

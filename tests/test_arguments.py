@@ -151,6 +151,8 @@ CASES = {
     "logs.repeat_share": (lambda f: logs.repeat_share(Z, 0), "period"),
     "logs.best_period": (lambda f: logs.best_period(Z, -3), "period"),
     "logs.read_log": (lambda f: logs.read_log(f["log"], 2.5), "period"),
+    "logs.split_by_speed": (lambda f: logs.split_by_speed(f["log"], 4, []), "bands"),
+    "commands.fit_bands": (lambda f: commands.fit_bands(f["log"], 0, [(1, 2)], f["dir"]), "period"),
     "logs.is_plug_in_log": (lambda f: logs.is_plug_in_log(3), "path"),
     "csv_tables.header_names": (lambda f: csv_tables.header_names(None), "path"),
     "logs.read_reference": (lambda f: logs.read_reference(f["log"], 0), "period"),

@@ -13,7 +13,7 @@ import pytest
 
 from ehlib.cli import main
 from ehlib.deploy import export, runtime
-from ehlib.files import controller_files, family_files, logs
+from ehlib.files import controller_files, family_files, logs, model_files
 from tests import follower as fw
 from tests.test_commands import run
 
@@ -255,3 +255,21 @@ def test_a_refusal_says_what_moves_it_and_never_none_times(plant, capsys):
         assert "--nb 1" in out and "what moves it" in out
         assert "the slowest mode (modulus" in out and "mostly harmonic" in out
         assert "--gain 0.25 gives" in out and "--q-order 8 gives" in out
+
+
+def test_fit_of_a_log_at_several_speeds_writes_one_model_a_speed_band(tmp_path, capsys):
+    """Issue 41: a time-sampled log with a speed column gives one model a speed band, each with
+    the sample time of its band's speed (``--dt`` per speed, which the engineer had to work
+    out); a band the log does not reach is named, and a speed column without bands refused."""
+    log = fw.stepped_plug_in_log(tmp_path / "stepped.csv", [(5.0, 3.0), (8.0, 3.0)])
+    status, out, err = run(capsys, "fit", "--csv", log, "--period", N, "--order", 4,
+                           "--delay", 2, "--nb", 1, "--speed-bands", "4.5:6,6:7,7:9", "--out",
+                           tmp_path / "band.json")
+    assert status == 0, err
+    assert "fewer than two revolutions at 6..7 rev/s" in err
+    for v in (5, 8):
+        model = model_files.load_model(tmp_path / f"band_{v}rps.json")
+        assert model.dt == 1.0 / (v * N) and model.period == N
+    status, _, err = run(capsys, "fit", "--csv", log, "--period", N, "--order", 4, "--delay", 2,
+                         "--out", tmp_path / "one.json")
+    assert status == 2 and "--speed-bands" in err

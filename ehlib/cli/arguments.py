@@ -56,6 +56,23 @@ def bounds(text):
     return low, high
 
 
+def speed_bands(text):
+    """``LO:HI,LO:HI,...``: speed bands in revolutions a second (an argparse type), each LO < HI:
+    ``[(lo, hi), ...]``."""
+    out = []
+    for part in text.split(","):
+        lo, _, hi = part.partition(":")
+        try:
+            low, high = float(lo), float(hi)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected LO:HI,LO:HI,... (speeds), got "
+                                             f"{text!r}") from None
+        if not 0 < low < high:
+            raise argparse.ArgumentTypeError(f"expected 0 < LO < HI in each band, got {part!r}")
+        out.append((low, high))
+    return out
+
+
 def member(text):
     """``SPEED=CTRL.json``: a family's member (an argparse type): ``(speed, path)``."""
     speed, _, path = text.partition("=")

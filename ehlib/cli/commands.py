@@ -131,6 +131,47 @@ def nominal(csv, period, out):
     return n
 
 
+def fit_bands(csv, period, bands, out, **settings):
+    """One model a speed band of a time-sampled log with a speed column (``fit --speed-bands``):
+    each band's revolutions (:func:`ehlib.files.logs.split_by_speed`) written as a log of its
+    own beside ``out`` (``<stem>_<speed>rps.csv``, one sample a point) and fitted by :func:`fit`
+    with its sample time ``1 / (speed N)`` at the band's mean speed, into
+    ``<stem>_<speed>rps.json``. Returns ``[(speed, Fitted)]`` for the bands with at least two
+    revolutions; the others are named in a :class:`FitWarning`.
+
+    Raises
+    ------
+    ValueError
+        A bad log or band, no band with two revolutions, ``dt`` given (it is the band's).
+    """
+    period = integer("period", period, low=1)
+    if settings.pop("dt", None) is not None:
+        raise ValueError("dt: each band's sample time is 1 / (its mean speed x N): leave --dt "
+                         "out with --speed-bands")
+    parts = logs.split_by_speed(csv, period, bands)
+    out = pathlib.Path(out)
+    plug_in = logs.is_plug_in_log(csv)
+    done = []
+    for (lo, hi), part in zip(bands, parts):
+        if part is None:
+            warnings.warn(f"{csv}: fewer than two revolutions at {lo:g}..{hi:g} rev/s: no model "
+                          f"for that band", FitWarning, stacklevel=2)
+            continue
+        u, y, v = part
+        name = f"{out.stem}_{v:.4g}rps"
+        log = out.with_name(name + ".csv")
+        rows = ["sample," + ("correction" if plug_in else "input") + ",output"]
+        rows += [f"{k % period},{a!r},{b!r}" for k, (a, b) in enumerate(zip(u.tolist(),
+                                                                            y.tolist()))]
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_text("\n".join(rows) + "\n")
+        done.append((v, fit(log, period, out=out.with_name(name + ".json"),
+                            dt=1.0 / (v * period), **settings)))
+    if not done:
+        raise ValueError(f"bands: no band of {csv} holds two revolutions")
+    return done
+
+
 @dataclass
 class Fitted:
     """What :func:`fit` made: the ``model``, the file ``path``, the ``nominal`` subtracted and

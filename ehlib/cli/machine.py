@@ -25,11 +25,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import pathlib
 
 from ..core.stability import MARGIN
 from ..files.family_files import is_family, load_family
 from . import COMMANDS, commands
-from .arguments import bounds, integer_or_auto, joined_bounds, member, reported, units
+from .arguments import (bounds, integer_or_auto, joined_bounds, member, reported,
+                        speed_bands, units)
 
 
 def parser(name):
@@ -77,6 +79,9 @@ def _arguments(name, p):
         p.add_argument("--bounds", type=bounds, default=None,
                        help="LO,HI: the machine's input limits (a log whose commands reach them "
                             "is warned about)")
+        p.add_argument("--speed-bands", type=speed_bands, default=None,
+                       help="LO:HI,LO:HI,...: a time-sampled log with angle and speed columns "
+                            "gives one model a band of speeds (rev/s), OUT_<speed>rps.json")
         p.add_argument("--input", choices=("commanded", "applied"), default="commanded",
                        help="what the log's input holds: the command asked for (default) or "
                             "the input the machine applied, after its limits")
@@ -194,13 +199,28 @@ def _arguments(name, p):
 
 
 def _fit(args):
-    done = commands.fit(args.csv, args.period, args.order, args.delay, args.out, nb=args.nb,
-                        window=args.window, nominal=args.nominal, dt=args.dt, units=args.units,
-                        lti=args.lti, max_order=args.max_order, max_delay=args.max_delay,
-                        method=args.method, bounds=args.bounds,
-                        allow_outliers=args.allow_outliers, input_kind=args.input)
+    settings = dict(nb=args.nb, window=args.window, nominal=args.nominal, units=args.units,
+                    lti=args.lti, max_order=args.max_order, max_delay=args.max_delay,
+                    method=args.method, bounds=args.bounds, allow_outliers=args.allow_outliers,
+                    input_kind=args.input)
+    if args.speed_bands is not None:
+        fitted = commands.fit_bands(args.csv, args.period, args.speed_bands, args.out,
+                                    order=args.order, delay=args.delay, dt=args.dt, **settings)
+        for v, done in fitted:
+            print(f"speed band at {v:.4g} rev/s (its revolutions' mean): {done.samples // args.period}"
+                  f" revolutions written to {pathlib.Path(done.path).with_suffix('.csv').name}, "
+                  f"dt 1 / ({v:.4g} x {args.period})")
+            _fitted(args, done, pathlib.Path(done.path).with_suffix(".csv"))
+        return 0
+    done = commands.fit(args.csv, args.period, args.order, args.delay, args.out, dt=args.dt,
+                        **settings)
+    _fitted(args, done, args.csv)
+    return 0
+
+
+def _fitted(args, done, csv):
     model, N = done.model, args.period
-    print(f"log: {args.csv}, {done.samples} samples, {done.samples // N} periods of {N}")
+    print(f"log: {csv}, {done.samples} samples, {done.samples // N} periods of {N}")
     print(f"nominal subtracted: {done.nominal_source}")
     if done.choice is not None:
         table = done.choice.table.assign(chosen=done.choice.table.chosen.map({True: "<--",
@@ -224,7 +244,6 @@ def _fit(args):
         f", units {model.units[0]} -> {model.units[1]}" if model.units else "")
     print(f"{kind} ARX model, na {model.na}, nb {model.nb}, delay {model.delay}"
           + ("" if args.lti else f", window {model.window}") + f"{meta}: wrote {done.path}")
-    return 0
 
 
 def _percent(value):

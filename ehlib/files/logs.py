@@ -321,6 +321,76 @@ def _check_sample_column(path, sample, period):
                        f"{sample[k - 1]:g}: a sample is missing or repeated")
 
 
+def _log_table(path):
+    """The columns of a log (a plug-in log's correction as ``input``)."""
+    if is_plug_in_log(path):
+        table = read_table(path, required=PLUG_IN_COLUMNS,
+                           optional=("sample", "angle", "input", "speed"))
+        table["input"] = table.pop("correction")
+    else:
+        table = read_table(path, required=COLUMNS, optional=("sample", "angle", "speed"))
+    return table
+
+
+def split_by_speed(path, period, bands):
+    """The revolutions of a time-sampled log with a ``speed`` column (revolutions a second, each
+    sample's) and an ``angle`` column, resampled to the encoder's ``period`` points
+    (:func:`ehlib.core.angle_domain.resample_to_points`) and grouped by the speed band their
+    mean speed falls in: one ``(u, y, mean speed)`` a band, whole periods, the band's
+    revolutions in order (where a band's revolutions are not consecutive, the model fitted on
+    them joins them: their first samples carry a transient of the join).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The log (a plug-in log's correction is the input).
+    period : int
+        N, the encoder's points a revolution.
+    bands : sequence of (float, float)
+        ``(low, high)`` speeds of each band, revolutions a second, ``low < high``; a revolution
+        at ``low <= v < high`` (the last band's ``high`` included).
+
+    Returns
+    -------
+    list of (numpy.ndarray, numpy.ndarray, float) or None
+        One a band, None for a band with fewer than two revolutions.
+
+    Raises
+    ------
+    LogError
+        A bad log, one without ``angle`` and ``speed`` columns.
+    ValueError
+        ``bands`` not pairs ``low < high``, or ``period`` not a positive integer.
+    """
+    period = integer("period", period, low=1)
+    try:
+        bands = [(float(lo), float(hi)) for lo, hi in bands]
+    except (TypeError, ValueError):
+        raise ValueError(f"bands: expected (low, high) pairs, got {bands!r}") from None
+    if not bands or not all(lo < hi for lo, hi in bands):
+        raise ValueError(f"bands: expected (low, high) pairs with low < high, got {bands!r}")
+    table = _log_table(path)
+    if "angle" not in table or "speed" not in table:
+        raise LogError(f"{path}, line 1: a log split by speed is sampled in time, with the "
+                       f"columns angle (degrees) and speed (revolutions a second)")
+    try:
+        u, y = resample_to_points(table["angle"], table["input"], table["output"], period)
+        v, _ = resample_to_points(table["angle"], table["speed"], table["speed"], period)
+    except ValueError as exc:
+        raise LogError(f"{path}: {exc}") from None
+    speeds = v.reshape(-1, period).mean(axis=1)
+    U, Y = u.reshape(-1, period), y.reshape(-1, period)
+    out = []
+    for i, (lo, hi) in enumerate(bands):
+        last = i == len(bands) - 1
+        inside = (speeds >= lo) & ((speeds <= hi) if last else (speeds < hi))
+        if inside.sum() < 2:
+            out.append(None)
+            continue
+        out.append((U[inside].ravel(), Y[inside].ravel(), float(speeds[inside].mean())))
+    return out
+
+
 def is_plug_in_log(path):
     """True when the log at ``path`` is a plug-in log: its header has a ``correction`` column
     (the signal ehlib adds to the command of the machine's own controller, excitation
@@ -379,11 +449,10 @@ def read_log(path, period, excited=True, allow_outliers=False):
     (array([1., 2., 1., 2.]), array([0., 1., 0., 1.]))
     """
     period = integer("period", period, low=1)
-    if is_plug_in_log(path):
-        table = read_table(path, required=PLUG_IN_COLUMNS, optional=("sample", "angle", "input"))
-        table["input"] = table.pop("correction")
-    else:
-        table = read_table(path, required=COLUMNS, optional=("sample", "angle"))
+    table = _log_table(path)
+    if "speed" in table:
+        raise LogError(f"{path}, line 1: a speed column: a log of several speeds gives one model "
+                       f"a speed band (fit --speed-bands LO:HI,...; logs.split_by_speed)")
     if "sample" in table and "angle" in table:
         raise LogError(f"{path}, line 1: a sample column and an angle column: a log is one "
                        f"sample a point (sample) or sampled in time with its angle (angle)")
