@@ -14,7 +14,7 @@ import pytest
 from ehlib.cli import main
 from ehlib.deploy import export, runtime
 from ehlib.files import controller_files, family_files, logs, model_files
-from tests import follower as fw
+from ehlib.report import follower as fw
 from tests.test_commands import run
 
 N = fw.N

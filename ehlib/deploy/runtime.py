@@ -69,8 +69,10 @@ SENSOR = 16
 #: The plant received another input than the command (:meth:`Runtime.applied`) since init: a
 #: limit of the machine's, or a stuck valve.
 INPUT_LIMITED = 32
-#: Tripped, and the last whole period under the fallback was healthy (every sample measured,
-#: no point irregular, its RMS error within the threshold): :meth:`Runtime.rearm` is safe.
+#: Tripped, and the last whole period under the fallback was healthy (every sample measured, no
+#: point irregular, every input applied as commanded): :meth:`Runtime.rearm` is safe. Its error
+#: is not judged: under the fallback it is the fallback's (in plug-in mode the machine's own
+#: controller's, which may exceed the design's threshold at another speed or under drift).
 REARM_SAFE = 64
 #: A value told to :meth:`Runtime.applied` within this much of the command, relative to
 #: ``1 + |command|``, is the command (the rounding of a total minus the machine's own command).
@@ -177,6 +179,7 @@ class Runtime:
         self.safe = False
         self.irregular = 0
         self.events = 0
+        self.limited = 0
         self.last = None
         self._clear()
         self.cur = [0.0] * self.N
@@ -296,6 +299,7 @@ class Runtime:
         slot, j, base, ff, command = last
         if not math.isfinite(v):
             self.flags |= INPUT_LIMITED
+            self.limited += 1
             return
         d = v - command
         if d < 0.0:
@@ -303,7 +307,8 @@ class Runtime:
         if not d > APPLIED_ROUNDING * (1.0 + (command if command >= 0.0 else -command)):
             return                                      # the command, up to rounding
         self.flags |= INPUT_LIMITED
-        if self.law == "learning":
+        self.limited += 1
+        if self.law == "learning" or slot < 0:          # no memory: the fallback's command
             return
         kept = (v - base) - ff
         self.u_rep[slot] = kept
@@ -357,30 +362,28 @@ class Runtime:
         snapshot of a period that passed it, and (tripped) whether a rearm is safe."""
         if self.k % self.N or self.k == 0:
             return
-        healthy = self.bad == 0 and self.events == 0 and self.count > 0
-        if self.watchdog and self.in_range and self.count:
+        healthy = (self.bad == 0 and self.events == 0 and self.limited == 0
+                   and self.count > 0)
+        if self.tripped:
+            self.safe = healthy and self.in_range
+        elif self.watchdog and self.in_range and self.count:
             limit = self.threshold
             above = self.sum_sq > limit * limit * self.count
-            if self.tripped:
-                self.safe = healthy and not above
-            else:
-                self.over = self.over + 1 if above else 0
-                if self.over >= TRIP_PERIODS:
-                    self.tripped, self.safe = True, False
-                    self.flags |= WATCHDOG
-                    if self.probation:
-                        self.latched = True
-                elif healthy and not above:
-                    mean_sq = self.sum_sq / self.count
-                    if self.best < 0.0 or mean_sq < self.best:
-                        self.best = mean_sq
-                    if mean_sq <= SNAPSHOT_SPREAD * self.best:
-                        self.good = list(self.cur)
+            self.over = self.over + 1 if above else 0
+            if self.over >= TRIP_PERIODS:
+                self.tripped, self.safe = True, False
+                self.flags |= WATCHDOG
+                if self.probation:
+                    self.latched = True
+            elif healthy and not above:
+                mean_sq = self.sum_sq / self.count
+                if self.best < 0.0 or mean_sq < self.best:
+                    self.best = mean_sq
+                if mean_sq <= SNAPSHOT_SPREAD * self.best:
+                    self.good = list(self.cur)
             if self.probation:
                 self.probation -= 1
-        elif self.tripped:
-            self.safe = False
-        self.bad, self.events = 0, 0
+        self.bad, self.events, self.limited = 0, 0, 0
         self.sum_sq, self.count = 0.0, 0
 
     def _clamped(self, command):
@@ -427,7 +430,9 @@ class Runtime:
         if self.tripped or not self.in_range:
             if not self.in_range:
                 self._clear()
-            return self._clamped(self.u_nom[j])
+            command = self._clamped(self.u_nom[j])
+            self.last = (-1, j, self.u_nom[j], 0.0, command)
+            return command
         ff = self._ramped(j, since)
         if self.law == "learning":
             command = self._clamped(self.u_nom[j] + ff)

@@ -3,4 +3,4 @@ studies, the open choices and the mechanism, the claims ledger, the answer, the 
 and the systems whose answer is known."""
 
 __all__ = ["plots", "tables", "prose", "summaries", "open_choices", "ledger", "answer", "paper",
-           "known_answers"]
+           "known_answers", "follower"]

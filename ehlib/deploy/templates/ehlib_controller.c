@@ -35,6 +35,8 @@ typedef struct {
     unsigned int over;        /* periods in a row above the watchdog's threshold */
     unsigned int bad;         /* measurements not finite in the present period */
     unsigned int events;      /* points irregular in the present period */
+    unsigned int limited;     /* inputs applied otherwise than commanded in it */
+    int last_learns;          /* ... and the memory keeps what was applied */
     unsigned long irregular;  /* points irregular since last read */
     int safe;                 /* tripped, and the last period under the fallback healthy */
     int has_last;             /* the last command is the law's (ehlib_applied) ... */
@@ -70,6 +72,8 @@ void ehlib_init(void *state)
     s->probation = 0;
     s->latched = 0;
     s->events = 0;
+    s->limited = 0;
+    s->last_learns = 0;
     s->irregular = 0;
     s->safe = 0;
     s->has_last = 0;
@@ -192,6 +196,7 @@ void ehlib_applied(void *state, double value)
     s->has_last = 0;
     if (!(value - value == 0.0)) {                  /* not finite: ignored, flagged */
         s->flags |= EHLIB_STATUS_INPUT_LIMITED;
+        s->limited++;
         return;
     }
     c = s->last_command;
@@ -199,7 +204,8 @@ void ehlib_applied(void *state, double value)
     if (d < 0.0) d = -d;
     if (!(d > APPLIED_ROUNDING * (1.0 + (c >= 0.0 ? c : -c)))) return;   /* the command */
     s->flags |= EHLIB_STATUS_INPUT_LIMITED;
-    if (LEARNING) return;
+    s->limited++;
+    if (LEARNING || !s->last_learns) return;       /* no memory: the fallback's command */
     kept = (value - s->last_base) - s->last_ff;
     s->u_rep[s->last_slot] = kept;
     s->cur[s->last_j] = kept;
@@ -224,14 +230,16 @@ static double clamped(ehlib_state *s, double command)
 static void boundary(ehlib_state *s)
 {
     if (s->k % N != 0 || s->k == 0) return;
+    if (s->tripped) {
+        s->safe = (s->bad == 0 && s->events == 0 && s->limited == 0 && s->count > 0
+                   && s->in_range);
+    }
 #if WATCHDOG
-    if (s->in_range && s->count) {
-        int healthy = (s->bad == 0 && s->events == 0 && s->count > 0);
+    else if (s->in_range && s->count) {
+        int healthy = (s->bad == 0 && s->events == 0 && s->limited == 0 && s->count > 0);
         double limit = THRESHOLD(s);
         int above = (s->sum_sq > limit * limit * (double)s->count);
-        if (s->tripped) {
-            s->safe = healthy && !above;
-        } else {
+        {
             s->over = above ? s->over + 1 : 0;
             if (s->over >= TRIP_PERIODS) {
                 s->tripped = 1;
@@ -249,14 +257,11 @@ static void boundary(ehlib_state *s)
             }
         }
         if (s->probation) s->probation--;
-    } else if (s->tripped) {
-        s->safe = 0;
     }
-#else
-    if (s->tripped) s->safe = 0;
 #endif
     s->bad = 0;
     s->events = 0;
+    s->limited = 0;
     s->sum_sq = 0.0;
     s->count = 0;
 }
@@ -297,8 +302,16 @@ static double advance(ehlib_state *s, int measured, double y)
         s->count++;
     }
     if (s->tripped || !s->in_range) {
+        double command;
         if (!s->in_range) clear_memory(s);
-        return CLAMP(s, NOMINAL(s, j));
+        command = CLAMP(s, NOMINAL(s, j));
+        s->has_last = 1;
+        s->last_learns = 0;
+        s->last_j = j;
+        s->last_base = NOMINAL(s, j);
+        s->last_ff = 0.0;
+        s->last_command = command;
+        return command;
     }
     ff = ramped(s, j, since);
 ${step}}

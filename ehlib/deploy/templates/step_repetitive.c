@@ -34,6 +34,7 @@
 #endif
         s->cur[j] = acc;
         s->has_last = 1;
+        s->last_learns = 1;
         s->last_slot = (unsigned int)(k % RING);
         s->last_j = j;
         s->last_base = NOMINAL(s, j);

@@ -1,4 +1,5 @@
-"""A machine with a controller of its own, simulated for the tests: a servo-hydraulic follower.
+"""A machine with a controller of its own, simulated: a servo-hydraulic follower (the tests' and
+chapter 11's machine in service).
 
 The kind of machine issue 41 describes, written without looking at ehlib's models: N = 180
 encoder points a revolution at 5 to 9 revolutions a second; a servovalve lag in series with a
@@ -29,6 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from .. import _libm
+from ..deploy.runtime import REARM_SAFE, WATCHDOG
+
 N = 180
 SPEEDS = (5.0, 9.0)                 # revolutions a second: the machine's range
 NOMINAL_SPEED = 7.0
@@ -49,12 +53,12 @@ def theta(j):
 
 def gain(th):
     """The valve's gain along the revolution, relative: +-12%."""
-    return 1.0 + 0.12 * math.sin(th + 1.0)
+    return 1.0 + 0.12 * _libm.sin(th + 1.0)
 
 
 def mode_hz(th):
     """The load mode's frequency along the revolution: 150 .. 230 Hz."""
-    return 190.0 + 40.0 * math.sin(2 * th + 0.5)
+    return 190.0 + 40.0 * _libm.sin(2 * th + 0.5)
 
 
 def reference():
@@ -63,7 +67,8 @@ def reference():
     j = np.arange(N)
     rise = np.clip(j / 60.0, 0, 1)
     back = np.clip((j - 90) / 60.0, 0, 1)
-    s = lambda x: x - np.sin(2 * np.pi * x) / (2 * np.pi)          # cycloidal motion
+    def s(x):                                                       # cycloidal motion
+        return x - _libm.sin(2 * np.pi * x) / (2 * np.pi)
     return STROKE * (s(rise) - s(back))
 
 
@@ -161,7 +166,8 @@ class Follower:
         if self.stuck:
             applied = LIMIT
         self.pending = applied
-        u *= 1.0 + self.drift * math.sin(2 * math.pi * self.k / (DRIFT_PERIODS * N))
+        cycle = DRIFT_PERIODS * N
+        u *= 1.0 + self.drift * _libm.sin(2 * math.pi * (self.k % cycle) / cycle)
         Ad, Bd = _tables(self.speed(self.k // N), self.slow)[self.k % N]
         s = self.state
         self.state = [Ad[i][0] * s[0] + Ad[i][1] * s[1] + Ad[i][2] * s[2] + Bd[i] * u
@@ -191,7 +197,6 @@ class Follower:
         revolutions, with ``faults``; with ``rearm``, the machine's code rearms the runtime at
         the first point of a revolution whose status says it is safe. Returns (true positions,
         corrections received, statuses at each revolution's end, revolutions tripped)."""
-        from ehlib.deploy.runtime import REARM_SAFE, WATCHDOG
         f = faults or Faults()
         n = periods * N
         x, got = np.empty(n), np.empty(n)
@@ -255,7 +260,7 @@ def write_reference(path):
 def period_rms(x):
     """The RMS of ``reference - x`` in each revolution, m."""
     e = reference()[None, :] - np.asarray(x).reshape(-1, N)
-    return np.sqrt(np.mean(e ** 2, axis=1))
+    return np.sqrt(np.mean(np.square(e), axis=1))
 
 
 def own_rms(periods, speed=NOMINAL_SPEED, seed=5, faults=None):
