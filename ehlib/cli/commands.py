@@ -48,8 +48,10 @@ from ..files.model_files import load_model, save_model
 from ..files.nominal_files import read_nominal, write_nominal
 
 #: The repetitive update gain ``design`` takes by default in plug-in mode (1, eq. 15, in table
-#: mode): on the follower of the tests (``tests/follower.py``) gain 1 is stable for a plant at
-#: most 1.20 times as slow, 0.5 for one up to 1.38 times (the 7 rev/s member).
+#: mode), a modification of ours: on the follower of the tests and chapter 11
+#: (:mod:`ehlib.report.follower`) gain 1 is stable for a plant at most 1.20 times as slow, 0.5
+#: for one up to 1.38 times (the 7 rev/s member), and the issue's machine must survive a plant
+#: 25% slower.
 PLUG_IN_GAIN = 0.5
 #: Trials of the learning law simulated on the model for the first input of ``design --law
 #: learning``.
