@@ -31,7 +31,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from .. import _libm
-from ..deploy.runtime import REARM_SAFE, WATCHDOG
+from ..deploy.runtime import REARM_SAFE, WATCHDOG, load_controller
 
 N = 180
 SPEEDS = (5.0, 9.0)                 # revolutions a second: the machine's range
@@ -308,3 +308,19 @@ def stepped_plug_in_log(path, plan, seed=3, rate=2000.0, amplitude=0.6):
             turns += v / rate
     path.write_text("\n".join(rows) + "\n")
     return path
+
+
+def against_own(controller, speed, faults=None, periods=40, seed=5, last=10):
+    """A controller or family file plugged into the follower for ``periods`` revolutions at
+    ``speed`` (rev/s, or a function of the revolution), with ``faults``, against the machine's
+    own controller alone under the same noise and faults: the RMS error of the true position
+    over the ``last`` revolutions of each (µm), the revolutions where the plugged-in error is
+    more than 1% above the machine's own, and the revolutions ended tripped."""
+    r = load_controller(controller)
+    x, _, _, tripped = Follower(speed=speed, seed=seed).run_plug_in(r, periods, faults)
+    own = own_rms(periods, speed=speed, seed=seed, faults=faults)
+    plugged = period_rms(x)
+    return {"own controller (µm)": 1e6 * own[-last:].mean(),
+            "plugged in (µm)": 1e6 * plugged[-last:].mean(),
+            "revolutions worse": int(np.sum(plugged > 1.01 * own)),
+            "trips": int(sum(tripped))}
