@@ -178,6 +178,7 @@ CASES = {
     "structure_by_prediction.fit_without": (lambda f: structure_by_prediction.fit_without(Z, Z, 20, 1, 1, 1, Z), "held"),
     "structure_by_prediction.choose_by_prediction": (lambda f: structure_by_prediction.choose_by_prediction(Z, Z, 20, folds=1),
                                    "folds"),
+    "structure_by_prediction.degrees_of_b": (lambda f: structure_by_prediction.degrees_of_b(2, "all"), "nb"),
     "validation.fit_percent": (lambda f: validation.fit_percent(Z[:3], Z[:4]), "y, y_hat"),
     "validation.lag": (lambda f: validation.lag("model"), "model"),
     "validation.sensor_noise_rms": (lambda f: validation.sensor_noise_rms("model", Z, Z), "model"),

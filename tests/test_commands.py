@@ -82,6 +82,38 @@ def test_auto_chooses_order_and_delay_on_data_the_fit_did_not_use_and_prints_the
     assert len(table) >= 9                      # orders 1-3 at least, every delay, one a row
 
 
+def test_nb_auto_chooses_the_degree_of_b_with_the_order_and_the_delay(tmp_path, capsys):
+    """The degree m of B is an open choice (issue 41, chapter 7): ``--nb auto`` tries every
+    m from 0 to each candidate's order; a machine whose B has degree 1 gets m = 1, where the
+    default (m = n) cannot give it."""
+    true = ident.random_periodic_arx(period=PERIOD, na=2, nb=1, delay=2, seed=4)
+    rng = np.random.default_rng(3)
+    u = rng.uniform(-1, 1, 40 * PERIOD)
+    y = true.simulate(u, noise=1e-4 * rng.standard_normal(u.size))
+    rows = ["input,output"] + [f"{a!r},{b!r}" for a, b in zip(u.tolist(), y.tolist())]
+    (tmp_path / "log.csv").write_text("\n".join(rows) + "\n")
+    fitted = {}
+    for nb in ("auto", None):
+        status, out, err = run(capsys, "fit", "--csv", tmp_path / "log.csv", "--period", PERIOD,
+                               "--order", "auto", "--delay", "auto", "--max-order", 3,
+                               "--max-delay", 3, *(["--nb", nb] if nb else []),
+                               "--out", tmp_path / f"{nb}.json")
+        assert status == 0, err
+        model = model_files.load_model(tmp_path / f"{nb}.json")
+        fitted[nb] = (model.na, model.nb, model.delay)
+        rows = [line.split() for line in out.splitlines() if line.strip()[:1].isdigit()]
+        tried = {(int(r[0]), int(r[1])) for r in rows if len(r) > 3}
+        if nb == "auto":
+            assert tried == {(n, m) for n in (1, 2, 3) for m in range(n + 1)}
+        else:
+            assert tried == {(n, n) for n in (1, 2, 3)}
+    assert fitted["auto"] == (2, 1, 2)
+    assert fitted[None][0] == fitted[None][1]
+    status, _, err = run(capsys, "fit", "--csv", tmp_path / "log.csv", "--period", PERIOD,
+                         "--order", 2, "--delay", 2, "--nb", "two", "--out", tmp_path / "x.json")
+    assert status == 2 and "--nb" in err
+
+
 def test_validate_gives_one_step_and_free_run_fit_on_a_second_log(tmp_path, capsys):
     """Finding 2: no prediction error or fit % on a second log."""
     machine_log(tmp_path / "a.csv", 40, seed=1)

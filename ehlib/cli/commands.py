@@ -35,7 +35,7 @@ from ..core.learning import harmonic_basis
 from ..core.nominal import Nominal, noise_rms as nominal_noise_rms, periodic_mean
 from ..core.stability import MARGIN, check_model
 from ..core.instrumental import fit_periodic_iv
-from ..core.structure_by_prediction import METHODS, choose_by_prediction
+from ..core.structure_by_prediction import METHODS, SEARCH, choose_by_prediction
 from ..deploy import export as exporting
 from ..files import logs, model_files
 from ..files.controller_files import (MODES, RAMP_PERIODS, WATCHDOG_K, WATCHDOG_K_PLUG_IN,
@@ -213,14 +213,18 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
     period : int
         The period N, in samples.
     order, delay : int or "auto"
-        Order n of A (and of B unless ``nb``) and the delay d; ``"auto"``: chosen by the rule
+        Order n of A and the delay d; ``"auto"``: chosen by the rule
         of :mod:`ehlib.core.structure_by_prediction` among orders 1 .. ``max_order`` and delays 1 .. ``max_delay``
         (from 1: the controller measures a sample's output before it applies that sample's
         command).
     out : str or pathlib.Path
         The model file to write.
-    nb : int, optional
-        Order of B.
+    nb : int or "auto", optional
+        The degree m of B (default n); ``"auto"``: chosen with n and d by the same rule among
+        0 .. n. The rule judges prediction, not the design: on the follower of
+        :mod:`ehlib.report.follower` it chooses m = 2 .. 4, whose designs are refused or
+        leave about half the machine's own error, where m = 1 leaves about a fifth (README, "The
+        degree of B").
     window : int, optional
         Window of eq. (13) (0).
     nominal : str, optional
@@ -269,10 +273,12 @@ def fit(csv, period, order, delay, out, nb=None, window=0, nominal="mean", dt=No
         A bad log, nominal file or argument, too few periods for the order.
     """
     period = integer("period", period, low=1)
-    auto = order == "auto" or delay == "auto"
+    if nb is not None and nb != SEARCH:
+        nb = integer("nb", nb, low=0)
+    auto = order == "auto" or delay == "auto" or nb == SEARCH
     if auto and lti:
         raise ValueError("order: 'auto' chooses the structure of the periodic model; give "
-                         "--order and --delay with --lti")
+                         "--order, --delay and --nb (or none) with --lti")
     order = order if order == "auto" else integer("order", order, low=0)
     delay = delay if delay == "auto" else integer("delay", delay, low=0)
     if dt is not None:

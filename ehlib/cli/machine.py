@@ -4,7 +4,7 @@ status 2, never a traceback):
 
 * ``nominal --csv LOG --period N --out NOMINAL.csv``: the nominal input and output of a raw log
   (its periodic mean, with standard errors; :mod:`ehlib.core.nominal`);
-* ``fit --csv LOG --period N --order n|auto --delay d|auto [--nb m] [--window w] [--nominal
+* ``fit --csv LOG --period N --order n|auto --delay d|auto [--nb m|auto] [--window w] [--nominal
   NOMINAL.csv|mean|none] [--dt S] [--units IN,OUT] --out MODEL``: the periodic ARX model of
   eq. (13) about the nominal, ``auto`` choosing the structure by cross-validation over the log's
   periods (:mod:`ehlib.core.structure_by_prediction`; the candidates' table printed);
@@ -58,10 +58,11 @@ def _arguments(name, p):
                                                      "periods, the first sample at point 0")
         p.add_argument("--period", type=int, required=True, help="samples a period, N")
         p.add_argument("--order", type=integer_or_auto, required=True,
-                       help="order n of A (and of B unless --nb), or auto")
+                       help="order n of A, or auto")
         p.add_argument("--delay", type=integer_or_auto, required=True,
                        help="the delay d, samples, or auto")
-        p.add_argument("--nb", type=int, default=None, help="order m of B (default: --order)")
+        p.add_argument("--nb", type=integer_or_auto, default=None,
+                       help="degree m of B (default: n), or auto: chosen with n and d among 0 .. n")
         p.add_argument("--window", type=int, default=0,
                        help="fit each point on +-w neighbouring points too (default 0: eq. 13)")
         p.add_argument("--nominal", default="mean",

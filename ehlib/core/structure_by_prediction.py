@@ -4,7 +4,7 @@ not use (``python -m ehlib fit --order auto --delay auto``).
 The rule, one for every log:
 
 1. the log's periods are split into :data:`FOLDS` consecutive blocks; for each block, every
-   candidate structure (order n of A, order m of B, delay d) is fitted point by point by the
+   candidate structure (order n of A, degree m of B, delay d) is fitted point by point by the
    least squares of eq. (13) on the samples of the *other* blocks, about the nominal of those
    blocks alone (their periodic mean, :mod:`ehlib.core.nominal`, when the nominal is estimated from
    the log);
@@ -37,7 +37,8 @@ from .validation import fit_percent, free_run
 
 #: Consecutive blocks of periods held out in turn.
 FOLDS = 5
-#: The candidates of ``auto``: orders of A (and of B unless given) and delays, in samples.
+#: The candidates of ``auto``: orders of A and delays, in samples (with ``nb="search"`` every
+#: degree of B from 0 to the candidate's order, :func:`degrees_of_b`).
 ORDERS = tuple(range(1, 7))
 DELAYS = tuple(range(1, 6))
 #: How each candidate is fitted: least squares of eq. (13), or instrumental variables
@@ -76,6 +77,49 @@ class StructureChoice:
     nb: int
     delay: int
     rule: str
+
+
+#: ``nb`` of :func:`choose_by_prediction` that searches the degree of B too.
+SEARCH = "auto"
+
+
+def degrees_of_b(order, nb=None):
+    """The degrees m of B tried with a candidate of order ``order``: ``[order]`` for ``nb`` None
+    (m = n), ``[nb]`` for a number, and every degree ``0 .. order`` for :data:`SEARCH` (the
+    paper leaves m open, and the book's chapter 7 finds that it decides the design: it is
+    measured over its range, not taken as n).
+
+    Parameters
+    ----------
+    order : int
+        The candidate's order n of A, >= 0.
+    nb : None, int or "auto", optional
+        What ``choose_by_prediction`` was given (default None).
+
+    Returns
+    -------
+    list of int
+        The degrees to try, in increasing order.
+
+    Raises
+    ------
+    ValueError
+        An order below 0, or an ``nb`` that is none of the three.
+
+    Examples
+    --------
+    >>> from ehlib.core.structure_by_prediction import degrees_of_b
+    >>> degrees_of_b(3), degrees_of_b(3, 1), degrees_of_b(3, "auto")
+    ([3], [1], [0, 1, 2, 3])
+    """
+    order = integer("order", order, low=0)
+    if nb is None:
+        return [order]
+    if isinstance(nb, str):
+        if nb != SEARCH:
+            raise ValueError(f"nb: expected an integer >= 0, None or {SEARCH!r}, got {nb!r}")
+        return list(range(order + 1))
+    return [integer("nb", nb, low=0)]
 
 
 def _blocks(periods, folds):
@@ -172,8 +216,9 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
         The period N, in samples.
     orders, delays : sequence of int
         The candidate orders of A (>= 0) and delays (>= 0).
-    nb : int, optional
-        The order of B of every candidate (default: each candidate's order).
+    nb : int or "auto", optional
+        The degree m of B of every candidate (default: each candidate's order);
+        :data:`SEARCH`: every degree from 0 to the candidate's order (:func:`degrees_of_b`).
     window : int, optional
         The window of eq. (13) of every candidate (default 0).
     folds : int, optional
@@ -220,14 +265,13 @@ def choose_by_prediction(u, y, period, orders=ORDERS, delays=DELAYS, nb=None, wi
     if not orders or not delays:
         raise ValueError("orders, delays: expected at least one candidate each")
     window = integer("window", window, low=0)
-    nb = None if nb is None else integer("nb", nb, low=0)
+    degrees_of_b(0, nb)                                   # nb checked before any fit
     if method not in METHODS:
         raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     which = np.arange(u.size) // period
     rows = []
-    for order in orders:
+    for order, m in [(o, m) for o in orders for m in degrees_of_b(o, nb)]:
         for delay in delays:
-            m = order if nb is None else nb
             scores = []
             for a, b in _blocks(periods, folds):
                 held = (which >= a) & (which < b)
