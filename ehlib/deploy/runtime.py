@@ -77,9 +77,6 @@ REARM_SAFE = 64
 #: A value told to :meth:`Runtime.applied` within this much of the command, relative to
 #: ``1 + |command|``, is the command (the rounding of a total minus the machine's own command).
 APPLIED_ROUNDING = 1e-9
-#: A period's snapshot is kept for :meth:`Runtime.rearm` only when its mean squared error is
-#: within this factor of the best period's since init (a slow divergence keeps the learnt one).
-SNAPSHOT_SPREAD = 1.5625
 #: A trip within this many periods of a rearm latches for good (no :data:`REARM_SAFE` until
 #: init): a fault that persists is not rearmed into again and again.
 PROBATION = 20
@@ -184,7 +181,6 @@ class Runtime:
         self._clear()
         self.cur = [0.0] * self.N
         self.good = None
-        self.best = -1.0
         self.probation, self.latched = 0, False
         self.sum_sq, self.count, self.over = 0.0, 0, 0
         self.bad = 0
@@ -376,11 +372,11 @@ class Runtime:
                 if self.probation:
                     self.latched = True
             elif healthy and not above:
-                mean_sq = self.sum_sq / self.count
-                if self.best < 0.0 or mean_sq < self.best:
-                    self.best = mean_sq
-                if mean_sq <= SNAPSHOT_SPREAD * self.best:
-                    self.good = list(self.cur)
+                # the last period that passed: the memory follows the machine's drift, and an
+                # older one restored can be worse than the machine's own (on the follower, a
+                # rule that kept only periods within 1.5625 of the best restored one 5 to 10
+                # periods old, the revolution after the rearm above the machine's own)
+                self.good = list(self.cur)
             if self.probation:
                 self.probation -= 1
         self.bad, self.events, self.limited = 0, 0, 0

@@ -10,7 +10,6 @@ ${about}#include <stdint.h>
 #define BOUNDED ${bounded}
 #define TRIP_PERIODS 2
 #define APPLIED_ROUNDING 1e-9
-#define SNAPSHOT_SPREAD 1.5625
 #define PROBATION 20
 #define SENSOR_FAULTS ${sensor_faults}
 #define RAMP ${ramp}
@@ -27,7 +26,6 @@ typedef struct {
     double cur[N];            /* the correction kept at each point, this period */
     double good[N];           /* ... in the last period that passed the watchdog */
     int has_good;             /* such a period was seen */
-    double best;              /* the best period's mean squared error (-1: none yet) */
     unsigned int probation;   /* periods left in which a trip latches for good */
     int latched;              /* tripped within the probation: no rearm until init */
     double sum_sq;            /* the squared errors measured in the present period */
@@ -68,7 +66,6 @@ void ehlib_init(void *state)
     clear_memory(s);
     for (j = 0; j < N; j++) { s->cur[j] = 0.0; s->good[j] = 0.0; }
     s->has_good = 0;
-    s->best = -1.0;
     s->probation = 0;
     s->latched = 0;
     s->events = 0;
@@ -247,13 +244,9 @@ static void boundary(ehlib_state *s)
                 s->flags |= EHLIB_STATUS_WATCHDOG;
                 if (s->probation) s->latched = 1;
             } else if (healthy && !above) {
-                double mean_sq = s->sum_sq / (double)s->count;
-                if (s->best < 0.0 || mean_sq < s->best) s->best = mean_sq;
-                if (mean_sq <= SNAPSHOT_SPREAD * s->best) {
-                    unsigned int j;
-                    for (j = 0; j < N; j++) s->good[j] = s->cur[j];
-                    s->has_good = 1;
-                }
+                unsigned int j;
+                for (j = 0; j < N; j++) s->good[j] = s->cur[j];
+                s->has_good = 1;
             }
         }
         if (s->probation) s->probation--;
