@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 from scipy.linalg import expm
 
 from .. import _libm
@@ -324,3 +325,37 @@ def against_own(controller, speed, faults=None, periods=40, seed=5, last=10):
             "plugged in (µm)": 1e6 * plugged[-last:].mean(),
             "revolutions worse": int(np.sum(plugged > 1.01 * own)),
             "trips": int(sum(tripped))}
+
+
+#: A transient fault's run is "back to the learnt" when the 3 revolutions ending 10 after the
+#: fault's end have at most this many times the error of the same revolutions without the fault
+#: (as ``tests/test_plug_in.py`` judges one run against the revolutions before the fault).
+BACK = 1.25
+
+
+def service_summary(table):
+    """The in-service study (``scripts/service_study.py``, ``data/service_study.csv``) by
+    condition: the ``runs``, the ``largest ratio`` of the error over the last 10 revolutions to
+    the machine's own controller's, the ``most worse`` revolutions than it in one run, the
+    ``runs tripped``, and for a transient fault the largest error 10 revolutions after its end
+    as a multiple of the run without the fault (``after / without``) and the runs ``above``
+    :data:`BACK` times it. A pandas DataFrame,
+    one row a condition (the designed speeds, the speeds between and beyond them with the ramp,
+    each fault at every designed speed)."""
+    need = {"condition", "ratio", "worse", "trips", "back_ratio"}
+    if not isinstance(table, pd.DataFrame) or not need <= set(table.columns):
+        raise ValueError(f"table: expected the service study's rows (columns "
+                         f"{', '.join(sorted(need))} at least)")
+    t = table.copy()
+    t["condition"] = t["condition"].replace({"between": "other speeds and the ramp",
+                                             "ramp 5 -> 9": "other speeds and the ramp",
+                                             "designed": "the designed speeds"})
+    rows = {}
+    for name, g in t.groupby("condition", sort=False):
+        back = g["back_ratio"].dropna()
+        rows[name] = {"runs": len(g), "largest ratio": g["ratio"].max(),
+                      "most worse": int(g["worse"].max()),
+                      "runs tripped": int((g["trips"] > 0).sum()),
+                      "after / without": back.max() if len(back) else np.nan,
+                      f"above {BACK:g}": int((back > BACK).sum()) if len(back) else np.nan}
+    return pd.DataFrame.from_dict(rows, orient="index")
