@@ -341,7 +341,7 @@ def service_summary(table):
     as a multiple of the run without the fault (``after / without``) and the runs ``above``
     :data:`BACK` times it. A pandas DataFrame,
     one row a condition (the designed speeds, the speeds between and beyond them with the ramp,
-    each fault at every designed speed)."""
+    each fault at every designed speed; the study's "a NaN" shown in words)."""
     need = {"condition", "ratio", "worse", "trips", "back_ratio"}
     if not isinstance(table, pd.DataFrame) or not need <= set(table.columns):
         raise ValueError(f"table: expected the service study's rows (columns "
@@ -349,7 +349,8 @@ def service_summary(table):
     t = table.copy()
     t["condition"] = t["condition"].replace({"between": "other speeds and the ramp",
                                              "ramp 5 -> 9": "other speeds and the ramp",
-                                             "designed": "the designed speeds"})
+                                             "designed": "the designed speeds",
+                                             "a NaN": "a measurement not a number"})
     rows = {}
     for name, g in t.groupby("condition", sort=False):
         back = g["back_ratio"].dropna()
