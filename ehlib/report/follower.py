@@ -191,6 +191,14 @@ class Follower:
             got[i] = total[i] - own
         return y, x, got, total
 
+    def meet(self, faults, i):
+        """The plant's side of ``faults`` (:class:`Faults`) at sample ``i``: slower from
+        ``slower_from`` on, the noise times 3 and the valve stuck within their samples."""
+        if faults.slower_from is not None and i == faults.slower_from:
+            self.slow = 1.25
+        self.noise_factor = 3.0 if faults.noisy and faults.noisy[0] <= i <= faults.noisy[1] else 1.0
+        self.stuck = bool(faults.stuck and faults.stuck[0] <= i <= faults.stuck[1])
+
     def run_plug_in(self, runtime, periods, faults=None, rearm=True):
         """Close the loop with ``runtime`` (``step_at(point, y) -> correction``,
         ``applied(correction received)``, ``status()``, ``rearm()``, ``set_speed(v)`` at the
@@ -204,10 +212,7 @@ class Follower:
         statuses, tripped = [], []
         last = 0.0
         for i in range(n):
-            if f.slower_from is not None and i == f.slower_from:
-                self.slow = 1.25
-            self.noise_factor = 3.0 if f.noisy and f.noisy[0] <= i <= f.noisy[1] else 1.0
-            self.stuck = bool(f.stuck and f.stuck[0] <= i <= f.stuck[1])
+            self.meet(f, i)
             y = self.measure()
             x[i] = self.position
             if i % N == 0:
@@ -273,10 +278,7 @@ def own_rms(periods, speed=NOMINAL_SPEED, seed=5, faults=None):
     m = Follower(speed=speed, seed=seed)
     x = np.empty(periods * N)
     for i in range(periods * N):
-        if f.slower_from is not None and i == f.slower_from:
-            m.slow = 1.25
-        m.noise_factor = 3.0 if f.noisy and f.noisy[0] <= i <= f.noisy[1] else 1.0
-        m.stuck = bool(f.stuck and f.stuck[0] <= i <= f.stuck[1])
+        m.meet(f, i)
         y = m.measure()
         x[i] = m.position
         m.apply(m.own(y))
